@@ -32,7 +32,8 @@
 //!   d(i) itself for as long as v lives, because only removals happen: nothing closer can
 //!   appear and v is still there.
 //! * When v's last point is matched, v dies; its group (if non-empty) is melded into the group
-//!   of s = the nearest live position to v, after adding Δ ≥ ‖v − s‖ / q + 2 to all its keys in
+//!   of a live position s near v (the nearest live one in v's leaf, else the nearest of
+//!   all), after adding Δ ≥ ‖v − s‖ / q + 2 to all its keys in
 //!   O(1) (a lazy tag). By the triangle inequality ‖i − s‖ ≤ ‖i − v‖ + ‖v − s‖, so (U) holds
 //!   in the group of s. Those entries are now *non-exact* (their `bpos` is not their group).
 //! * Priority: (key, non-exact first, d2, smaller source index), largest first, in every
@@ -76,6 +77,13 @@ use crate::positions::Positions;
 use crate::tree::{Scratch, Tree, dist2};
 use crate::{Point, RefineError, validate_bijective};
 
+/// Targets found by a re-query (the initial pass finds `NEAR_K`). Re-queried entries sit
+/// where targets are being taken, so a longer list rarely survives to answer the next
+/// re-query, and the smaller search ball of 2 neighbours is cheaper (cachegrind, 100k
+/// bench inputs: 2–3 % fewer instructions than 4). Entries past the list stay NIL, which
+/// `cached` reads as "not certified", never as "no other target".
+const REQUERY_K: usize = 2;
+
 /// Counters of one farthest-closest run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FcpStats {
@@ -88,7 +96,7 @@ pub struct FcpStats {
     /// Queries of entries whose bound reached the top non-exact (a subset of `queries`).
     pub requeries: usize,
     /// Queries that searched the kd-tree (the rest were answered by the cached k nearest);
-    /// includes the melds' neighbour searches.
+    /// includes the melds' neighbour searches (those not answered in the dead target's leaf).
     pub tree_queries: usize,
     /// Groups melded into a neighbour when their target position died.
     pub melds: usize,
@@ -181,10 +189,11 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
         gh.set(g, (r != NIL).then(|| groups.prio(r, g)));
     };
 
-    // The last query's K nearest target slots per source position, NIL-padded. If the
-    // first live one is strictly closer than the next listed one, it is the nearest live
-    // target: everything listed before it is dead, and everything after it, listed or not,
-    // is at least as far as the next listed one. That answers many re-queries without
+    // The last query's nearest target slots per source position (NEAR_K from the initial
+    // pass, REQUERY_K from a re-query), NIL-padded. If the first live one is strictly
+    // closer than the next listed one, it is the nearest live target: everything listed
+    // before it is dead, and everything after it, listed or not, is at least as far as the
+    // next listed one. That answers many re-queries without
     // touching the tree; an uncertified live one still gives an upper bound.
     drop(first);
     let mut scratch = Scratch::default();
@@ -233,8 +242,9 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
                 .copied()
                 .unwrap_or(list[0])
         };
-        let (slots, d2s, _) = tree.nearest_k_from::<NEAR_K>(ip.xy[p], tree.leaf(hint), scratch);
-        *list = slots;
+        let (slots, d2s, _) = tree.nearest_k_from::<REQUERY_K>(ip.xy[p], tree.leaf(hint), scratch);
+        *list = [NIL; NEAR_K];
+        list[..REQUERY_K].copy_from_slice(&slots);
         (slots[0], d2s[0])
     };
     let requery = |p: usize,
@@ -356,10 +366,17 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
         if w_dead {
             let rw = root[wb];
             if rw != NIL {
-                let (s, d2) = tree
-                    .nearest_from(b_xy[wb], tree.leaf(w), &mut scratch)
-                    .expect("sources remain, so targets do");
-                stats.tree_queries += 1;
+                // Any live s keeps (U); a near one keeps the bounds tight. The dead
+                // position's own leaf usually has one (no tree search), else search.
+                let leaf = tree.leaf(w);
+                let (s, d2) = match tree.nearest_in_leaf(b_xy[wb], leaf) {
+                    Some(hit) => hit,
+                    None => {
+                        stats.tree_queries += 1;
+                        tree.nearest_from(b_xy[wb], leaf, &mut scratch)
+                            .expect("sources remain, so targets do")
+                    }
+                };
                 groups.add_all(rw, meld_tag(d2));
                 root[wb] = NIL;
                 root[s as usize] = groups.meld(root[s as usize], rw, s);

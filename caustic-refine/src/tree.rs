@@ -303,6 +303,15 @@ impl Tree {
         s.result()
     }
 
+    /// The nearest live point to `q` within leaf `leaf` alone (a cheap live witness near
+    /// `q`, not the global nearest); `None` when the leaf has no live point.
+    #[inline]
+    pub fn nearest_in_leaf(&self, q: Point, leaf: u32) -> Option<(u32, f64)> {
+        let mut s = Knn::<1>::new(q);
+        self.scan(leaf, &mut s);
+        (s.cnt > 0).then_some((s.slot[0], s.d2[0]))
+    }
+
     /// Scan leaf `leaf` into `s`.
     #[inline(always)]
     fn scan<const K: usize>(&self, leaf: u32, s: &mut Knn<K>) {
