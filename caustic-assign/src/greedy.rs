@@ -5,38 +5,46 @@
 //!    definite, so `−tr(D_A X D_B Xᵀ)` is concave on doubly stochastic X, and so are its square
 //!    root and the linear displacement term added to it: Frank–Wolfe on the relaxed energy
 //!    walks from permutation to permutation, one LAP on the linearized energy per step, and
-//!    each accepted step lowers E. The LAPs are solved by an ε-scaled auction (a good linear
-//!    minimizer is enough; a step is accepted on the true energy) and the fixed point is
-//!    confirmed by an exact LAP. The gradient `D_A · D_B[σ, :]` is one matrix product, or an
-//!    O(m²d) update when d entries of σ changed.
+//!    each accepted step lowers E. The LAPs are solved by an ε-scaled auction warm-started
+//!    from the previous step's prices (a good linear minimizer is enough; a step is accepted
+//!    on the true energy), and the fixed point is confirmed by an exact LAP (Jonker–Volgenant
+//!    from the auction's prices, so few augmentations). The gradient G = `D_A · D_B[σ, :]` is
+//!    one matrix product, or an O(m²d) update when d entries of σ changed; it is carried from
+//!    one stage to the next (it does not depend on the norm) instead of being recomputed.
 //! 2. **Starts.** The centrality match (the first FW step from the barycenter J/m when
 //!    displacement is ignored: the gradient is rank one, so it matches points by the rank of
 //!    their total distance to the rest of their set); for m ≤ 128 also the barycenter step with
 //!    displacement (POT's FGW start, run in parallel) and the paper's Alg. 1, both cheap there;
-//!    and the LAP on displacement alone when its energy already beats the best so far (it
-//!    does when B is A up to small moves).
-//! 3. **Swap search.** Best-improvement 2-swaps over a maintained matrix of all O(m²) swap
-//!    deltas (Taillard's update, DESIGN.md §2): after a swap of r and s, the delta of a pair
-//!    {u, v} disjoint from {r, s} changes by `−4 (x_u − x_v)(y_u − y_v)` with
+//!    for 128 < m ≤ 400, beside the centrality run (capped at 6 LAPs above m = 200), POT's
+//!    fused Gromov–Wasserstein path (barycenter start, FW on the squared norm, then on the
+//!    true energy), and only the better of the two goes on to the swap search; and the LAP
+//!    on displacement alone when its energy already beats the best so far (it does when B is
+//!    A up to small moves).
+//! 3. **Swap search.** Best-improvement 2-swaps over maintained upper triangles of all O(m²)
+//!    swap deltas (Taillard's update, DESIGN.md §2): after a swap of r and s, the delta of a
+//!    pair {u, v} disjoint from {r, s} changes by `−4 (x_u − x_v)(y_u − y_v)` with
 //!    `x_u = DA_ru − DA_su`, `y_u = P'_su − P'_ru`, and the 2m pairs touching r or s are
-//!    recomputed in O(m), so one step costs O(m²) rather than the O(m³) of a sweep. For the
-//!    Frobenius norm the pair is chosen on the energy linearized in F; since √ is concave the
-//!    linearization bounds the exact delta from above, so a pair that improves linearly
-//!    improves exactly. Before stopping, every pair is checked with the exact delta.
+//!    recomputed in O(m), so one step costs O(m²) rather than the O(m³) of a sweep. The
+//!    deltas are built in O(m²) from G. For the Frobenius norm the pair is chosen on the
+//!    energy linearized in F; since √ is concave the linearization bounds the exact delta
+//!    from above, so a pair that improves linearly improves exactly. Before stopping, every
+//!    pair is checked with the exact delta.
 //! 4. **Kick rounds** (default 2 for m ≤ 400, two at a time in parallel): shuffle the targets
 //!    of a random point and its m/3 nearest neighbours, repair by (at most 3 steps of)
-//!    Frank–Wolfe and the swap search, keep the result when it lowers E. Seeded, a fixed number of rounds and a fixed
-//!    pairing, so the result depends on neither timing nor thread count.
+//!    Frank–Wolfe, from the incumbent's G (updated) and LAP prices, and the swap search; keep
+//!    the result when it lowers E. Seeded, a fixed number of rounds and a fixed pairing, so
+//!    the result depends on neither timing nor thread count.
 //!
 //! E is recomputed from scratch at every start and at the end; a swap is accepted only when
-//! its exact delta is below −10⁻¹² · E.
+//! its exact delta is below −10⁻¹² · E. The m×m work buffers of one assignment are recycled
+//! (fresh ones cost their page faults, about as much as a pass over them).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::energy::{cross_distance, delta_energy, diff_dot, distance_matrix};
-use crate::lap::{auction, auction_warm, solve_dense};
+use crate::lap::{auction, auction_warm, solve_dense, solve_dense_warm};
 use crate::paper_greedy::ACCEPT_TOL;
 use crate::{AssignError, Assigner, Assignment, EnergyParams, Norm, PaperGreedy, Point, info_for};
 
@@ -55,6 +63,14 @@ const KICK_FW_STEPS: usize = 3;
 
 /// Up to this size, cheap there, the barycenter start and the paper's Alg. 1 are also run.
 const PAPER_START_MAX: usize = 128;
+
+/// LAPs of the centrality start's Frank–Wolfe run for CENTRALITY_CAP_FROM < m ≤ SMALL. There
+/// the run goes on for about 20 steps gaining a little each, at 1–2 ms a step at m = 300,
+/// and it rarely ends in the better basin (never on the bench instance); capped, it still
+/// finds the basins that the m = 300 fixtures need and the kicks repair the rest. At
+/// m = 150 a fixture needs 8 or more steps, cheap there, so smaller sizes run it out.
+const CENTRALITY_FW_STEPS: usize = 6;
+const CENTRALITY_CAP_FROM: usize = 200;
 
 /// Rows per block in the parallel matrix products: fixed, so results do not depend on the
 /// number of threads.
@@ -153,11 +169,9 @@ impl Greedy {
     }
 }
 
-/// M = A · B for row-major m×m matrices (deterministic, see [`block_matmul`]).
-fn matmul(a: &[f64], b: &[f64], m: usize) -> Vec<f64> {
-    let mut out = vec![0.0; m * m];
-    block_matmul(&mut out, a, b, m, m, faer::Accum::Replace);
-    out
+/// out ← A · B for row-major m×m matrices (deterministic, see [`block_matmul`]).
+fn matmul(out: &mut [f64], a: &[f64], b: &[f64], m: usize) {
+    block_matmul(out, a, b, m, m, faer::Accum::Replace);
 }
 
 /// out += A · B for row-major A (m×d) and B (d×m), out m×m.
@@ -182,81 +196,227 @@ fn block_matmul(out: &mut [f64], a: &[f64], b: &[f64], m: usize, d: usize, acc: 
         });
 }
 
-/// The swap-search state: σ, P = D_B(σ), C_σ (C_σ[u][v] = C[u][σ_v]), and the upper
-/// triangles of the swap-delta matrices of F and L.
+/// m×m buffers recycled within one assignment: a fresh one costs its page faults, about as
+/// much as a pass over it, and an assignment goes through dozens. Handed out zeroed, so
+/// which buffer a caller gets never shows in a result.
+/// Every buffer gets the capacity of the largest request (m²), so any buffer serves any
+/// request without reallocating; untouched capacity costs nothing.
+struct Pool {
+    bufs: std::sync::Mutex<Vec<Vec<f64>>>,
+    cap: usize,
+}
+
+impl Pool {
+    fn new(cap: usize) -> Self {
+        Pool {
+            bufs: std::sync::Mutex::new(Vec::new()),
+            cap,
+        }
+    }
+
+    /// A zeroed buffer of `len` values.
+    fn take(&self, len: usize) -> Buf<'_> {
+        let mut v = self
+            .bufs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .pop()
+            .unwrap_or_default();
+        v.clear();
+        v.reserve_exact(self.cap.max(len));
+        v.resize(len, 0.0);
+        Buf { v, pool: self }
+    }
+
+    /// A copy of `x`.
+    fn copy(&self, x: &[f64]) -> Buf<'_> {
+        let mut b = self.take(0);
+        b.v.extend_from_slice(x);
+        b
+    }
+}
+
+/// A buffer of a [`Pool`], returned to it on drop.
+struct Buf<'a> {
+    v: Vec<f64>,
+    pool: &'a Pool,
+}
+
+impl std::ops::Deref for Buf<'_> {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.v
+    }
+}
+
+impl std::ops::DerefMut for Buf<'_> {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        &mut self.v
+    }
+}
+
+impl Clone for Buf<'_> {
+    fn clone(&self) -> Self {
+        self.pool.copy(&self.v)
+    }
+}
+
+impl Drop for Buf<'_> {
+    fn drop(&mut self) {
+        let v = std::mem::take(&mut self.v);
+        if v.capacity() > 0 {
+            self.pool
+                .bufs
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(v);
+        }
+    }
+}
+
+/// The three distance matrices of one instance (row-major m×m).
+#[derive(Clone, Copy)]
+struct Problem<'a> {
+    da: &'a [f64],
+    db: &'a [f64],
+    c: &'a [f64],
+    /// Cᵀ, so that column reads of C are row scans
+    ct: &'a [f64],
+    m: usize,
+    pool: &'a Pool,
+}
+
+impl<'a> Problem<'a> {
+    /// (F, L) of σ, O(m²) without square roots.
+    fn terms(&self, perm: &[usize]) -> (f64, f64) {
+        let (da, db, c, m) = (self.da, self.db, self.c, self.m);
+        let mut f = 0.0;
+        let mut l = 0.0;
+        for i in 0..m {
+            let (darow, dbrow) = (&da[i * m..(i + 1) * m], &db[perm[i] * m..(perm[i] + 1) * m]);
+            let mut row = 0.0;
+            for j in 0..m {
+                let d = darow[j] - dbrow[perm[j]];
+                row += d * d;
+            }
+            f += row;
+            l += c[i * m + perm[i]];
+        }
+        (f, l)
+    }
+
+    /// G = D_A · Q with Q_kj = D_B[σ_k][j]: G_uj is ∂(½ tr D_A X D_B Xᵀ)/∂X_uj at X = σ.
+    fn gradient(&self, perm: &[usize]) -> Buf<'a> {
+        let (db, m) = (self.db, self.m);
+        let mut q = self.pool.take(0);
+        for &pk in perm {
+            q.v.extend_from_slice(&db[pk * m..(pk + 1) * m]);
+        }
+        let mut g = self.pool.take(m * m);
+        matmul(&mut g, self.da, &q, m);
+        g
+    }
+
+    /// G of `old` made the G of `new`: an O(m²d) update when d entries differ, a full product
+    /// when that is cheaper.
+    fn update_gradient(&self, g: &mut Buf<'a>, old: &[usize], new: &[usize]) {
+        let (da, db, m) = (self.da, self.db, self.m);
+        let changed: Vec<usize> = (0..m).filter(|&k| new[k] != old[k]).collect();
+        let d = changed.len();
+        if d == 0 {
+            return;
+        }
+        if d * GRADIENT_UPDATE_MAX_DEN > m * GRADIENT_UPDATE_MAX_NUM {
+            *g = self.gradient(new);
+            return;
+        }
+        // G += D_A[:, changed] · (D_B[σ'_changed] − D_B[σ_changed]): an m×d by d×m product
+        let mut delta = Vec::with_capacity(d * m);
+        for &k in &changed {
+            let (nrow, orow) = (
+                &db[new[k] * m..(new[k] + 1) * m],
+                &db[old[k] * m..(old[k] + 1) * m],
+            );
+            delta.extend(nrow.iter().zip(orow).map(|(x, y)| x - y));
+        }
+        let mut cols = Vec::with_capacity(m * d);
+        for u in 0..m {
+            let row = &da[u * m..(u + 1) * m];
+            cols.extend(changed.iter().map(|&k| row[k]));
+        }
+        matmul_add(g, &cols, &delta, m, d);
+    }
+}
+
+/// A gradient update of d changed entries costs about d/m of a full product plus the
+/// gathering: update while d ≤ 3m/4.
+const GRADIENT_UPDATE_MAX_NUM: usize = 3;
+const GRADIENT_UPDATE_MAX_DEN: usize = 4;
+
+/// The swap-search state: σ, P = D_B(σ), and the upper triangles (packed row by row, see
+/// [`tri`]) of the swap-delta matrices of F and L; also the gradient G of the permutation
+/// the search started from, which the kicks update instead of recomputing.
 #[derive(Clone)]
 struct Search<'a> {
     m: usize,
     params: EnergyParams,
-    da: &'a [f64],
-    db: &'a [f64],
-    c: &'a [f64],
+    pb: Problem<'a>,
     perm: Vec<usize>,
-    p: Vec<f64>,
-    cs: Vec<f64>,
-    df: Vec<f64>,
-    dl: Vec<f64>,
+    p: Buf<'a>,
+    df: Buf<'a>,
+    dl: Buf<'a>,
     f: f64,
     l: f64,
+    g: Buf<'a>,
+    g_perm: Vec<usize>,
+    /// LAP prices of the Frank–Wolfe run that led here (a warm start for the kicks' LAPs)
+    prices: Option<Vec<f64>>,
 }
 
 impl<'a> Search<'a> {
-    #[cfg(test)]
-    fn new(
-        da: &'a [f64],
-        db: &'a [f64],
-        c: &'a [f64],
-        perm: Vec<usize>,
-        params: EnergyParams,
-    ) -> Self {
-        Self::with_gradient(da, db, c, perm, params, None)
-    }
-
-    /// As `new`, reusing G = D_A · D_B[σ, :] when the caller has it (then M_uv = G_{u,σ_v}).
-    fn with_gradient(
-        da: &'a [f64],
-        db: &'a [f64],
-        c: &'a [f64],
-        perm: Vec<usize>,
-        params: EnergyParams,
-        g: Option<&[f64]>,
-    ) -> Self {
+    /// The state at σ, from G = D_A · D_B[σ, :] (computed when not given), O(m²) given G.
+    fn new(pb: Problem<'a>, perm: Vec<usize>, g: Option<Buf<'a>>, params: EnergyParams) -> Self {
         let m = perm.len();
+        let g = g.unwrap_or_else(|| pb.gradient(&perm));
         let mut s = Search {
             m,
             params,
-            da,
-            db,
-            c,
+            pb,
+            g_perm: perm.clone(),
             perm,
-            p: vec![0.0; m * m],
-            cs: vec![0.0; m * m],
-            df: vec![0.0; m * m],
-            dl: vec![0.0; m * m],
+            p: pb.pool.take(m * m),
+            df: pb.pool.take(m * (m - 1) / 2),
+            dl: pb.pool.take(m * (m - 1) / 2),
             f: 0.0,
             l: 0.0,
+            g,
+            prices: None,
         };
-        s.rebuild(g);
+        s.rebuild();
         s
     }
 
-    /// Recompute everything from σ: O(m³) through one matrix product, O(m²) given G.
-    fn rebuild(&mut self, g: Option<&[f64]>) {
+    /// The gradient G at another permutation, from the stored one.
+    fn gradient_at(&self, perm: &[usize]) -> Buf<'a> {
+        let mut g = self.pb.pool.copy(&self.g);
+        self.pb.update_gradient(&mut g, &self.g_perm, perm);
+        g
+    }
+
+    /// Recompute everything from σ (= `g_perm`) and G, O(m²). With M_uv = G_{u,σ_v}
+    /// (M = D_A · P), ΔF_uv = −4 (M_uv + M_vu − M_uu − M_vv) − 8 DA_uv P_uv; M_vu = Gᵀ_{σ_u, v}
+    /// and C[v][σ_u] = Cᵀ[σ_u][v], so with one transpose of G every access is a row scan.
+    fn rebuild(&mut self) {
         let m = self.m;
-        let (da, db, c) = (self.da, self.db, self.c);
+        let Problem { da, db, c, ct, .. } = self.pb;
         let perm = &self.perm;
-        self.p
-            .par_chunks_mut(m)
-            .zip(self.cs.par_chunks_mut(m))
-            .enumerate()
-            .for_each(|(i, (prow, csrow))| {
-                let dbrow = &db[perm[i] * m..(perm[i] + 1) * m];
-                let crow = &c[i * m..(i + 1) * m];
-                for j in 0..m {
-                    prow[j] = dbrow[perm[j]];
-                    csrow[j] = crow[perm[j]];
-                }
-            });
+        let g = &self.g;
+        self.p.par_chunks_mut(m).enumerate().for_each(|(i, prow)| {
+            let dbrow = &db[perm[i] * m..(perm[i] + 1) * m];
+            for (pj, &k) in prow.iter_mut().zip(perm) {
+                *pj = dbrow[k];
+            }
+        });
         let mut f = 0.0;
         let mut l = 0.0;
         for i in 0..m {
@@ -267,33 +427,30 @@ impl<'a> Search<'a> {
                 row += d * d;
             }
             f += row;
-            l += self.cs[i * m + i];
+            l += c[i * m + perm[i]];
         }
         self.f = f;
         self.l = l;
-        let mm = match g {
-            Some(g) => {
-                let mut mm = vec![0.0; m * m];
-                for u in 0..m {
-                    for v in 0..m {
-                        mm[u * m + v] = g[u * m + perm[v]];
-                    }
-                }
-                mm
-            }
-            None => matmul(da, &self.p, m),
-        };
-        let (p, cs) = (&self.p, &self.cs);
-        self.df
-            .par_chunks_mut(m)
-            .zip(self.dl.par_chunks_mut(m))
+        let mut gt = self.pb.pool.take(m * m);
+        transpose(&mut gt, g, m);
+        let gdiag: Vec<f64> = (0..m).map(|v| g[v * m + perm[v]]).collect();
+        let cdiag: Vec<f64> = (0..m).map(|v| c[v * m + perm[v]]).collect();
+        let p = &self.p;
+        tri_rows_mut(&mut self.df, m)
+            .into_par_iter()
+            .zip(tri_rows_mut(&mut self.dl, m))
             .enumerate()
             .for_each(|(u, (dfrow, dlrow))| {
-                for v in (u + 1)..m {
-                    dfrow[v] = -4.0
-                        * (mm[u * m + v] + mm[v * m + u] - mm[u * m + u] - mm[v * m + v])
-                        - 8.0 * da[u * m + v] * p[u * m + v];
-                    dlrow[v] = cs[u * m + v] + cs[v * m + u] - cs[u * m + u] - cs[v * m + v];
+                let pu = perm[u];
+                let (grow, gtrow) = (&g[u * m..(u + 1) * m], &gt[pu * m..(pu + 1) * m]);
+                let (darow, prow) = (&da[u * m..(u + 1) * m], &p[u * m..(u + 1) * m]);
+                let (crow, ctrow) = (&c[u * m..(u + 1) * m], &ct[pu * m..(pu + 1) * m]);
+                let (gu, cu) = (gdiag[u], cdiag[u]);
+                for (w, (dfv, dlv)) in dfrow.iter_mut().zip(dlrow.iter_mut()).enumerate() {
+                    let v = u + 1 + w;
+                    *dfv = -4.0 * (grow[perm[v]] + gtrow[v] - gu - gdiag[v])
+                        - 8.0 * darow[v] * prow[v];
+                    *dlv = crow[perm[v]] + ctrow[v] - cu - cdiag[v];
                 }
             });
     }
@@ -305,16 +462,18 @@ impl<'a> Search<'a> {
     /// ΔF of a pair from the rows of D_A and P, O(m).
     fn direct_df(&self, u: usize, v: usize) -> f64 {
         let m = self.m;
-        let (dau, dav) = (&self.da[u * m..(u + 1) * m], &self.da[v * m..(v + 1) * m]);
+        let (dau, dav) = (
+            &self.pb.da[u * m..(u + 1) * m],
+            &self.pb.da[v * m..(v + 1) * m],
+        );
         let (pu, pv) = (&self.p[u * m..(u + 1) * m], &self.p[v * m..(v + 1) * m]);
         let sum = diff_dot(dau, dav, pv, pu);
         -4.0 * (sum + 2.0 * dau[v] * pu[v])
     }
 
     fn direct_dl(&self, u: usize, v: usize) -> f64 {
-        let m = self.m;
-        let cs = &self.cs;
-        cs[u * m + v] + cs[v * m + u] - cs[u * m + u] - cs[v * m + v]
+        let (c, m, perm) = (self.pb.c, self.m, &self.perm);
+        c[u * m + perm[v]] + c[v * m + perm[u]] - c[u * m + perm[u]] - c[v * m + perm[v]]
     }
 
     /// Weight of ΔF in the linearized energy change.
@@ -330,65 +489,82 @@ impl<'a> Search<'a> {
     fn apply(&mut self, r: usize, s: usize) {
         let m = self.m;
         let (r, s) = if r < s { (r, s) } else { (s, r) };
-        self.f = (self.f + self.df[r * m + s]).max(0.0);
-        self.l += self.dl[r * m + s];
+        let rs = tri(m, r, s);
+        self.f = (self.f + self.df[rs]).max(0.0);
+        self.l += self.dl[rs];
         self.perm.swap(r, s);
         for k in 0..m {
             self.p.swap(r * m + k, s * m + k);
-            self.cs.swap(k * m + r, k * m + s);
         }
         for k in 0..m {
             self.p.swap(k * m + r, k * m + s);
         }
         // x_u = DA_ru − DA_su, y_u = P'_su − P'_ru
         let x: Vec<f64> = (0..m)
-            .map(|u| self.da[r * m + u] - self.da[s * m + u])
+            .map(|u| self.pb.da[r * m + u] - self.pb.da[s * m + u])
             .collect();
         let y: Vec<f64> = (0..m)
             .map(|u| self.p[s * m + u] - self.p[r * m + u])
             .collect();
         let (x, y) = (&x, &y);
-        self.df.par_chunks_mut(m).enumerate().for_each(|(u, row)| {
-            if u == r || u == s {
-                return;
-            }
-            let (xu, yu) = (x[u], y[u]);
-            for v in (u + 1)..m {
-                row[v] -= 4.0 * (xu - x[v]) * (yu - y[v]);
-            }
-        });
-        // pairs touching r or s: recompute
-        for t in [r, s] {
-            for k in 0..m {
-                if k == t {
-                    continue;
+        tri_rows_mut(&mut self.df, m)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(u, row)| {
+                if u == r || u == s {
+                    return;
                 }
-                let (u, v) = if k < t { (k, t) } else { (t, k) };
-                if (u == r && v == s) || (u == s && v == r) {
-                    continue;
+                let (xu, yu) = (x[u], y[u]);
+                for ((d, &xv), &yv) in row.iter_mut().zip(&x[u + 1..]).zip(&y[u + 1..]) {
+                    *d -= 4.0 * (xu - xv) * (yu - yv);
                 }
-                self.df[u * m + v] = self.direct_df(u, v);
-                self.dl[u * m + v] = self.direct_dl(u, v);
+            });
+        // pairs touching r or s: recompute, the two of each k side by side
+        let pair = |k: usize, t: usize| if k < t { (k, t) } else { (t, k) };
+        let fresh: Vec<[f64; 4]> = (0..m)
+            .into_par_iter()
+            .map(|k| {
+                if k == r || k == s {
+                    return [0.0; 4];
+                }
+                let ((a, b), (c, d)) = (pair(k, r), pair(k, s));
+                [
+                    self.direct_df(a, b),
+                    self.direct_dl(a, b),
+                    self.direct_df(c, d),
+                    self.direct_dl(c, d),
+                ]
+            })
+            .collect();
+        for (k, v) in fresh.iter().enumerate() {
+            if k == r || k == s {
+                continue;
+            }
+            for (t, d) in [(r, &v[..2]), (s, &v[2..])] {
+                let (a, b) = pair(k, t);
+                let i = tri(m, a, b);
+                self.df[i] = d[0];
+                self.dl[i] = d[1];
             }
         }
-        self.df[r * m + s] = self.direct_df(r, s);
-        self.dl[r * m + s] = self.direct_dl(r, s);
+        self.df[rs] = self.direct_df(r, s);
+        self.dl[rs] = self.direct_dl(r, s);
     }
 
     /// The pair with the lowest linearized ΔE: (score, r, s).
     fn best_linear(&self) -> (f64, usize, usize) {
         let m = self.m;
         let (wf, wl) = (self.f_weight(), self.params.beta);
-        self.df
-            .par_chunks(m)
-            .zip(self.dl.par_chunks(m))
+        tri_rows(&self.df, m)
+            .into_par_iter()
+            .zip(tri_rows(&self.dl, m))
             .enumerate()
             .map(|(u, (dfrow, dlrow))| {
                 let mut best = (f64::INFINITY, u, u);
-                for v in (u + 1)..m {
-                    let sc = wf * dfrow[v] + wl * dlrow[v];
+                for (w, (&df, &dl)) in dfrow.iter().zip(dlrow).enumerate() {
+                    let sc = wf * df + wl * dl;
                     if sc < best.0 {
-                        best = (sc, u, v);
+                        best = (sc, u, u + 1 + w);
                     }
                 }
                 best
@@ -400,16 +576,16 @@ impl<'a> Search<'a> {
     fn best_exact(&self) -> (f64, usize, usize) {
         let m = self.m;
         let (params, f) = (self.params, self.f);
-        self.df
-            .par_chunks(m)
-            .zip(self.dl.par_chunks(m))
+        tri_rows(&self.df, m)
+            .into_par_iter()
+            .zip(tri_rows(&self.dl, m))
             .enumerate()
             .map(|(u, (dfrow, dlrow))| {
                 let mut best = (f64::INFINITY, u, u);
-                for v in (u + 1)..m {
-                    let sc = delta_energy(&params, f, dfrow[v], dlrow[v], m);
+                for (w, (&df, &dl)) in dfrow.iter().zip(dlrow).enumerate() {
+                    let sc = delta_energy(&params, f, df, dl, m);
                     if sc < best.0 {
-                        best = (sc, u, v);
+                        best = (sc, u, u + 1 + w);
                     }
                 }
                 best
@@ -418,14 +594,8 @@ impl<'a> Search<'a> {
     }
 
     fn exact_delta(&self, r: usize, s: usize) -> f64 {
-        let m = self.m;
-        delta_energy(
-            &self.params,
-            self.f,
-            self.df[r * m + s],
-            self.dl[r * m + s],
-            m,
-        )
+        let k = tri(self.m, r, s);
+        delta_energy(&self.params, self.f, self.df[k], self.dl[k], self.m)
     }
 
     /// Best-improvement descent to a 2-swap local minimum; returns the number of swaps.
@@ -451,6 +621,37 @@ impl<'a> Search<'a> {
     }
 }
 
+/// Index of pair (u, v), u < v, in an upper triangle packed row by row: row u holds
+/// v = u + 1 .. m.
+fn tri(m: usize, u: usize, v: usize) -> usize {
+    debug_assert!(u < v && v < m);
+    u * (2 * m - u - 1) / 2 + (v - u - 1)
+}
+
+/// The rows of a packed upper triangle (see [`tri`]).
+fn tri_rows(t: &[f64], m: usize) -> Vec<&[f64]> {
+    let mut rows = Vec::with_capacity(m);
+    let mut rest = t;
+    for u in 0..m {
+        let (row, r) = rest.split_at(m - u - 1);
+        rows.push(row);
+        rest = r;
+    }
+    rows
+}
+
+/// [`tri_rows`], mutable.
+fn tri_rows_mut(t: &mut [f64], m: usize) -> Vec<&mut [f64]> {
+    let mut rows = Vec::with_capacity(m);
+    let mut rest = t;
+    for u in 0..m {
+        let (row, r) = rest.split_at_mut(m - u - 1);
+        rows.push(row);
+        rest = r;
+    }
+    rows
+}
+
 fn min_pair(a: (f64, usize, usize), b: (f64, usize, usize)) -> (f64, usize, usize) {
     // lowest score, ties to the lowest (u, v): associative and commutative, so any
     // reduction order gives the same pair
@@ -461,28 +662,43 @@ fn min_pair(a: (f64, usize, usize), b: (f64, usize, usize)) -> (f64, usize, usiz
     }
 }
 
-/// Where a Frank–Wolfe run starts.
-enum Start {
-    /// The first FW step from the barycenter J/m ignoring displacement: the gradient is then
-    /// rank one, −(D_A 1)(D_B 1)ᵀ, and its LAP matches points by rank of their total distance
-    /// to the rest of their set (rearrangement inequality).
-    Centrality,
-    /// The first FW step from the barycenter with the displacement term included, the
-    /// start of POT's fused Gromov–Wasserstein solver.
-    Barycenter,
-    /// A given permutation.
-    Perm(Vec<usize>),
+/// Row-major m×m transpose, in tiles.
+fn transpose(out: &mut [f64], a: &[f64], m: usize) {
+    const T: usize = 32;
+    for i0 in (0..m).step_by(T) {
+        for j0 in (0..m).step_by(T) {
+            for i in i0..(i0 + T).min(m) {
+                for j in j0..(j0 + T).min(m) {
+                    out[j * m + i] = a[i * m + j];
+                }
+            }
+        }
+    }
 }
 
-/// The LAP step from the barycenter X = J/m on the relaxed energy: gradient
+/// The first FW step from the barycenter J/m ignoring displacement: the gradient is then
+/// rank one, −(D_A 1)(D_B 1)ᵀ, and its LAP matches points by rank of their total distance
+/// to the rest of their set (rearrangement inequality).
+fn centrality_match(da: &[f64], db: &[f64], m: usize) -> Vec<usize> {
+    let rank = |d: &[f64]| {
+        let sums: Vec<f64> = d.chunks(m).map(|r| r.iter().sum()).collect();
+        let mut idx: Vec<usize> = (0..m).collect();
+        idx.sort_by(|&x, &y| sums[x].total_cmp(&sums[y]).then(x.cmp(&y)));
+        idx
+    };
+    let (ra, rb) = (rank(da), rank(db));
+    let mut perm = vec![0; m];
+    for (&i, &j) in ra.iter().zip(&rb) {
+        perm[i] = j;
+    }
+    perm
+}
+
+/// The LAP step from the barycenter X = J/m on the relaxed energy with the displacement term
+/// included (the start of POT's fused Gromov–Wasserstein solver): gradient
 /// −4w (D_A 1)(D_B 1)ᵀ / m + β C, with w the weight of F at the relaxed F(J/m).
-fn barycenter_step(
-    da: &[f64],
-    db: &[f64],
-    c: &[f64],
-    params: EnergyParams,
-    m: usize,
-) -> Vec<usize> {
+fn barycenter_step(pb: Problem<'_>, params: EnergyParams) -> Vec<usize> {
+    let Problem { da, db, c, m, .. } = pb;
     let ra: Vec<f64> = da.chunks(m).map(|r| r.iter().sum()).collect();
     let rb: Vec<f64> = db.chunks(m).map(|r| r.iter().sum()).collect();
     let (sa, sb): (f64, f64) = (ra.iter().sum(), rb.iter().sum());
@@ -517,141 +733,145 @@ fn lap_step(cost: &[f64], m: usize, warm: Option<Vec<f64>>) -> (Vec<usize>, Opti
         // every assignment costs the same
         return ((0..m).collect(), None);
     }
-    // FW needs a good linear minimizer, not an exact one: ε down to 10⁻⁴ of the range per row
-    let eps_end = range * 1e-4 / m as f64;
+    let (warm_eps, end_eps) = if m <= SMALL {
+        LAP_EPS_SMALL
+    } else {
+        LAP_EPS_LARGE
+    };
+    let eps_end = range * end_eps / m as f64;
+    // Useful prices spread by at most the cost range (ε-complementary slackness bounds
+    // p_j − p_k by c_ik − c_ij + ε); prices from a cost of another scale (a kick inherits
+    // them from its incumbent, whose F may be ~0 and its weight huge) would take the auction
+    // forever to correct in steps of ε: start cold instead.
+    let useful = |p: &[f64]| {
+        let (a, b) = p
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        b - a <= 2.0 * range
+    };
     let (perm, prices) = match warm {
-        Some(p) if p.len() == m => auction_warm(cost, m, p, range * WARM_EPS, eps_end, 10.0),
+        Some(p) if p.len() == m && useful(&p) => {
+            auction_warm(cost, m, p, range * warm_eps, eps_end, 10.0)
+        }
         _ => auction(cost, m, range * 0.25, eps_end, 10.0),
     };
     (perm, Some(prices))
 }
 
-/// Starting ε of a warm-started Frank–Wolfe LAP, relative to the cost range (10⁻² and
-/// 10⁻³ measured alike at m = 300; 10⁻⁴ is slower: price wars).
-const WARM_EPS: f64 = 1e-3;
+/// ε of the Frank–Wolfe LAPs relative to the cost range: (start when warm, end · m). FW
+/// needs a good linear minimizer, not an exact one. Up to m = 400 the end at 10⁻² (total
+/// error 1 % of the range) and a warm start at 3·10⁻³ cost about 30 % less auction time
+/// than (10⁻³, 10⁻⁴) at m = 300, with the same quality on the fixtures and 100 % recovery
+/// (a start at 10⁻³ after a kick, or 10⁻⁴ anywhere, runs into price wars). Above, the
+/// finer LAPs take FW closer to its fixed point, which saves swaps that cost O(m²) each.
+const LAP_EPS_SMALL: (f64, f64) = (3e-3, 1e-2);
+const LAP_EPS_LARGE: (f64, f64) = (1e-3, 1e-4);
 
-fn centrality_match(da: &[f64], db: &[f64], m: usize) -> Vec<usize> {
-    let rank = |d: &[f64]| {
-        let sums: Vec<f64> = d.chunks(m).map(|r| r.iter().sum()).collect();
-        let mut idx: Vec<usize> = (0..m).collect();
-        idx.sort_by(|&x, &y| sums[x].total_cmp(&sums[y]).then(x.cmp(&y)));
-        idx
-    };
-    let (ra, rb) = (rank(da), rank(db));
-    let mut perm = vec![0; m];
-    for (&i, &j) in ra.iter().zip(&rb) {
-        perm[i] = j;
-    }
-    perm
+/// How long a Frank–Wolfe run goes on.
+#[derive(Clone, Copy)]
+struct FwLimits {
+    /// LAPs at most.
+    max_steps: usize,
+    /// Stop after a step that lowers E by less than this fraction.
+    tol: f64,
+    /// Confirm the fixed point with an exact LAP (the auction is only ε-optimal).
+    confirm: bool,
 }
 
-/// (F, L) of σ from the distance matrices, O(m²) without square roots.
-fn terms_from_matrices(da: &[f64], db: &[f64], c: &[f64], perm: &[usize], m: usize) -> (f64, f64) {
-    let mut f = 0.0;
-    let mut l = 0.0;
-    for i in 0..m {
-        let (darow, dbrow) = (&da[i * m..(i + 1) * m], &db[perm[i] * m..(perm[i] + 1) * m]);
-        let mut row = 0.0;
-        for j in 0..m {
-            let d = darow[j] - dbrow[perm[j]];
-            row += d * d;
-        }
-        f += row;
-        l += c[i * m + perm[i]];
-    }
-    (f, l)
-}
-
-/// G = D_A · Q with Q_kj = D_B[σ_k][j]: G_uj is ∂(½ tr D_A X D_B Xᵀ)/∂X_uj at X = σ.
-fn gradient(da: &[f64], db: &[f64], perm: &[usize], m: usize) -> Vec<f64> {
-    let mut q = Vec::with_capacity(m * m);
-    for &pk in perm {
-        q.extend_from_slice(&db[pk * m..(pk + 1) * m]);
-    }
-    matmul(da, &q, m)
+/// A permutation with what a later stage reuses: its gradient G = D_A · D_B[σ, :], the
+/// column prices of the last LAP solved near it, its energy and the LAPs spent on it.
+struct Relaxed<'a> {
+    perm: Vec<usize>,
+    g: Buf<'a>,
+    prices: Option<Vec<f64>>,
+    e: f64,
+    laps: usize,
 }
 
 /// Frank–Wolfe on the concave relaxation, i.e. iterated LAP on the linearized energy, from
-/// `start`. Each LAP is warm-started from the previous column potentials and the gradient is
-/// updated in O(m² d) when d entries of σ change. Returns the permutation and the LAP count.
-fn frank_wolfe(
-    da: &[f64],
-    db: &[f64],
-    c: &[f64],
-    start: Start,
+/// σ (with its gradient G and LAP prices when known). Each LAP is warm-started from the
+/// previous prices and G is updated in O(m² d) when d entries of σ change.
+fn frank_wolfe<'a>(
+    pb: Problem<'a>,
+    perm: Vec<usize>,
+    g: Option<Buf<'a>>,
+    prices: Option<Vec<f64>>,
     params: EnergyParams,
-    (max_steps, fw_tol): (usize, f64),
-    m: usize,
-) -> (Vec<usize>, Vec<f64>, usize) {
+    lim: FwLimits,
+) -> Relaxed<'a> {
+    let m = pb.m;
     let base = (1.0 - params.beta) / m as f64;
-    let mut perm = match start {
-        Start::Centrality => centrality_match(da, db, m),
-        Start::Barycenter => barycenter_step(da, db, c, params, m),
-        Start::Perm(p) => p,
+    let (mut f, l) = pb.terms(&perm);
+    let mut r = Relaxed {
+        g: g.unwrap_or_else(|| pb.gradient(&perm)),
+        perm,
+        prices,
+        e: params.combine(f, l, m),
+        laps: 0,
     };
-    let (mut f, l) = terms_from_matrices(da, db, c, &perm, m);
-    let mut e = params.combine(f, l, m);
-    let mut g = gradient(da, db, &perm, m);
-    let mut cost = vec![0.0; m * m];
-    let mut steps = 0;
-    let mut prices: Option<Vec<f64>> = None;
-    while steps < max_steps {
+    let mut cost = pb.pool.take(m * m);
+    while r.laps < lim.max_steps {
         let w = match params.norm {
             Norm::Squared => base,
             Norm::Frobenius if f > 0.0 => base / (2.0 * f.sqrt()),
             Norm::Frobenius => break,
         };
-        for k in 0..m * m {
-            cost[k] = -4.0 * w * g[k] + params.beta * c[k];
+        for ((ck, &gk), &cc) in cost.iter_mut().zip(r.g.iter()).zip(pb.c) {
+            *ck = -4.0 * w * gk + params.beta * cc;
         }
-        let (mut next, p) = lap_step(&cost, m, prices.take());
-        prices = p;
-        steps += 1;
-        let (mut fn_, mut ln) = terms_from_matrices(da, db, c, &next, m);
+        let (mut next, p) = lap_step(&cost, m, r.prices.take());
+        r.laps += 1;
+        let (mut fn_, mut ln) = pb.terms(&next);
         let mut en = params.combine(fn_, ln, m);
+        let e = r.e;
         if en >= e - ACCEPT_TOL * e.abs() {
-            // The auction is only ε-optimal: confirm the fixed point with an exact LAP.
-            next = match solve_dense(&cost, m) {
+            if !lim.confirm {
+                r.prices = p;
+                break;
+            }
+            // The auction is only ε-optimal: confirm the fixed point with an exact LAP,
+            // warm-started from its prices (nearly optimal duals, so few augmentations).
+            let sol = match &p {
+                Some(pr) => {
+                    let v: Vec<f64> = pr.iter().map(|x| -x).collect();
+                    solve_dense_warm(&cost, m, &v)
+                }
+                None => solve_dense(&cost, m),
+            };
+            r.prices = p;
+            next = match sol {
                 Ok(sol) => sol.row_to_col,
                 Err(_) => break,
             };
-            steps += 1;
-            (fn_, ln) = terms_from_matrices(da, db, c, &next, m);
+            r.laps += 1;
+            (fn_, ln) = pb.terms(&next);
             en = params.combine(fn_, ln, m);
             if en >= e - ACCEPT_TOL * e.abs() {
                 break;
             }
-        }
-        let changed: Vec<usize> = (0..m).filter(|&k| next[k] != perm[k]).collect();
-        if changed.len() * 3 > m {
-            g = gradient(da, db, &next, m);
         } else {
-            // G += D_A[:, changed] · (D_B[σ'_changed] − D_B[σ_changed]): an m×d by d×m
-            // product, SIMD through faer
-            let d = changed.len();
-            let mut delta = Vec::with_capacity(d * m);
-            for &k in &changed {
-                let (new, old) = (
-                    &db[next[k] * m..(next[k] + 1) * m],
-                    &db[perm[k] * m..(perm[k] + 1) * m],
-                );
-                delta.extend(new.iter().zip(old).map(|(x, y)| x - y));
-            }
-            let mut cols = Vec::with_capacity(m * d);
-            for u in 0..m {
-                cols.extend(changed.iter().map(|&k| da[u * m + k]));
-            }
-            matmul_add(&mut g, &cols, &delta, m, d);
+            r.prices = p;
         }
+        pb.update_gradient(&mut r.g, &r.perm, &next);
         let gain = (e - en) / e.abs().max(f64::MIN_POSITIVE);
-        perm = next;
-        e = en;
+        r.perm = next;
+        r.e = en;
         f = fn_;
-        if gain < fw_tol {
+        if gain < lim.tol {
             break;
         }
     }
-    (perm, g, steps)
+    r
+}
+
+/// The swap search from a Frank–Wolfe result: (state at the local minimum, LAPs + swaps).
+fn swap_search<'a>(pb: Problem<'a>, params: EnergyParams, r: Relaxed<'a>) -> (Search<'a>, usize) {
+    let mut s = Search::new(pb, r.perm, Some(r.g), params);
+    s.prices = r.prices;
+    let sw = s.descend();
+    (s, r.laps + sw)
 }
 
 /// The k nearest neighbours of point i in A (including i), by D_A.
@@ -683,106 +903,141 @@ impl Assigner for Greedy {
                 info,
             });
         }
-        let da = distance_matrix(source);
-        let db = distance_matrix(target);
-        let c = cross_distance(source, target);
+        let ((da, db), (c, ct)) = rayon::join(
+            || rayon::join(|| distance_matrix(source), || distance_matrix(target)),
+            || {
+                let c = cross_distance(source, target);
+                let mut ct = vec![0.0; m * m];
+                transpose(&mut ct, &c, m);
+                (c, ct)
+            },
+        );
+        let pool = Pool::new(m * m);
+        let pb = Problem {
+            da: &da,
+            db: &db,
+            c: &c,
+            ct: &ct,
+            m,
+            pool: &pool,
+        };
+        let params = self.params;
+        let limits = |cap: usize| FwLimits {
+            max_steps: self.max_fw_steps.min(cap),
+            tol: self.fw_tol,
+            confirm: true,
+        };
 
         let mut iterations = 0;
-        let run_capped = |start: Start, cap: usize| -> Result<(Search<'_>, usize), AssignError> {
-            let (perm, g, fw_steps) = frank_wolfe(
-                &da,
-                &db,
-                &c,
-                start,
-                self.params,
-                (self.max_fw_steps.min(cap), self.fw_tol),
-                m,
-            );
-            let mut s = Search::with_gradient(&da, &db, &c, perm, self.params, Some(&g));
-            let steps = fw_steps + s.descend();
-            Ok((s, steps))
+        let relax = |perm: Vec<usize>, g, prices, cap: usize| {
+            frank_wolfe(pb, perm, g, prices, params, limits(cap))
         };
-        let run = |start: Start| run_capped(start, usize::MAX);
-        let mut best: Option<Search<'_>> = None;
-        if self.barycenter_start {
-            if m <= PAPER_START_MAX {
-                // the two relaxation starts are independent: run them side by side
-                let (x, y) = rayon::join(|| run(Start::Centrality), || run(Start::Barycenter));
-                let (x, y) = (x?, y?);
-                iterations += x.1 + y.1;
-                best = Some(if y.0.energy() < x.0.energy() {
-                    y.0
-                } else {
-                    x.0
-                });
-            } else if m <= SMALL {
-                // Beside the centrality start, on the second core: the path POT's fused
-                // Gromov–Wasserstein solver takes (barycenter start, Frank–Wolfe on the
-                // squared norm, where structure outweighs displacement far more), then
-                // continued on the true energy. It ends in a different basin, sometimes a
-                // better one (the bench's n = 300 instance).
-                let squared = EnergyParams {
-                    norm: Norm::Squared,
-                    ..self.params
-                };
-                let fgw_path = || {
-                    let (p, _, steps) = frank_wolfe(
-                        &da,
-                        &db,
-                        &c,
-                        Start::Barycenter,
-                        squared,
-                        (self.max_fw_steps, self.fw_tol),
-                        m,
-                    );
-                    run(Start::Perm(p)).map(|(s, k)| (s, k + steps))
-                };
-                let (x, y) = rayon::join(|| run(Start::Centrality), fgw_path);
-                let (x, y) = (x?, y?);
-                iterations += x.1 + y.1;
-                best = Some(if y.0.energy() < x.0.energy() {
-                    y.0
-                } else {
-                    x.0
-                });
-            } else {
-                // above m = 400 one relaxation start: each costs more than it gains there
-                let (x, steps) = run(Start::Centrality)?;
-                iterations += steps;
-                best = Some(x);
+        let search = |r| swap_search(pb, params, r);
+        // Frank–Wolfe from σ, then the swap search.
+        let run = |perm: Vec<usize>, g, cap: usize| search(relax(perm, g, None, cap));
+        let lap_candidate = || -> Result<Option<(Vec<usize>, f64)>, AssignError> {
+            if !self.lap_start {
+                return Ok(None);
             }
+            let lap = if m <= PAPER_START_MAX || m > SMALL {
+                solve_dense(&c, m)?.row_to_col
+            } else {
+                // a start needs no exact LAP: the swap search repairs the last ε
+                lap_step(&c, m, None).0
+            };
+            let (f, l) = pb.terms(&lap);
+            Ok(Some((lap, params.combine(f, l, m))))
+        };
+        let mut best: Option<Search<'_>> = None;
+        let mut lap = None;
+        if self.barycenter_start && m <= PAPER_START_MAX {
+            // the two relaxation starts are independent: run them side by side
+            let (x, y) = rayon::join(
+                || run(centrality_match(&da, &db, m), None, usize::MAX),
+                || run(barycenter_step(pb, params), None, usize::MAX),
+            );
+            iterations += x.1 + y.1;
+            best = Some(if y.0.energy() < x.0.energy() {
+                y.0
+            } else {
+                x.0
+            });
+        } else if self.barycenter_start && m <= SMALL {
+            // Two starts side by side. (a) The centrality match, FW capped above m = 200.
+            // (b) The path POT's fused Gromov–Wasserstein solver takes (barycenter start,
+            // Frank–Wolfe on the squared norm, where structure outweighs displacement far more
+            // and FW converges in a few steps; no exact confirmation, it is only a start),
+            // then continued on the true energy; it ends in a different basin, sometimes a
+            // better one (the bench's n = 300 instance). The LAP of the LAP start goes beside
+            // (b), the shorter. Only the better of the two goes on to the swap search (the
+            // kicks start from it): a second O(m²) build and descent bought nothing.
+            let squared = EnergyParams {
+                norm: Norm::Squared,
+                ..params
+            };
+            let fgw_path = || {
+                let r = frank_wolfe(
+                    pb,
+                    barycenter_step(pb, squared),
+                    None,
+                    None,
+                    squared,
+                    FwLimits {
+                        confirm: false,
+                        ..limits(usize::MAX)
+                    },
+                );
+                // G does not depend on the norm
+                let laps = r.laps;
+                let mut t = relax(r.perm, Some(r.g), None, usize::MAX);
+                t.laps += laps;
+                t
+            };
+            let cent_cap = if m > CENTRALITY_CAP_FROM {
+                CENTRALITY_FW_STEPS
+            } else {
+                usize::MAX
+            };
+            let (x, (y, l)) = rayon::join(
+                || relax(centrality_match(&da, &db, m), None, None, cent_cap),
+                || (fgw_path(), lap_candidate()),
+            );
+            lap = Some(l?);
+            iterations += x.laps + y.laps;
+            let (s, k) = search(if y.e < x.e { y } else { x });
+            iterations += k;
+            best = Some(s);
+        } else if self.barycenter_start {
+            // above m = 400 one relaxation start: each costs more than it gains there
+            let (x, steps) = run(centrality_match(&da, &db, m), None, usize::MAX);
+            iterations += steps;
+            best = Some(x);
         }
         if m <= PAPER_START_MAX {
             // Alg. 1 itself is one more start where its O(m³) sweeps are cheap.
             let id: Vec<usize> = (0..m).collect();
-            let mut se = crate::SwapEnergy::from_matrices(
-                da.clone(),
-                db.clone(),
-                c.clone(),
-                id,
-                self.params,
-            );
+            let mut se =
+                crate::SwapEnergy::from_matrices(da.clone(), db.clone(), c.clone(), id, params);
             let (acc, _) = PaperGreedy::new()
-                .beta(self.params.beta)
-                .norm(self.params.norm)
+                .beta(params.beta)
+                .norm(params.norm)
                 .descend(&mut se);
             iterations += acc;
-            let (s, steps) = run(Start::Perm(se.perm().to_vec()))?;
+            let (s, steps) = run(se.perm().to_vec(), None, usize::MAX);
             iterations += steps;
             if best.as_ref().is_none_or(|b| s.energy() < b.energy()) {
                 best = Some(s);
             }
         }
-        if self.lap_start {
+        let lap = match lap {
+            Some(l) => l,
+            None => lap_candidate()?,
+        };
+        if let Some((lap, e_lap)) = lap {
             // Worth a descent only when the displacement optimum already beats what we have
             // (it does when B is A up to small moves, as in the recovery benchmark).
-            let lap = solve_dense(&c, m)?.row_to_col;
-            let (f, l) = terms_from_matrices(&da, &db, &c, &lap, m);
-            if best
-                .as_ref()
-                .is_none_or(|b| self.params.combine(f, l, m) < b.energy())
-            {
-                let (s, steps) = run(Start::Perm(lap))?;
+            if best.as_ref().is_none_or(|b| e_lap < b.energy()) {
+                let (s, steps) = run(lap, None, usize::MAX);
                 iterations += steps;
                 if best.as_ref().is_none_or(|b| s.energy() < b.energy()) {
                     best = Some(s);
@@ -792,7 +1047,7 @@ impl Assigner for Greedy {
         let mut best = match best {
             Some(b) => b,
             None => {
-                let (s, steps) = run(Start::Perm((0..m).collect()))?;
+                let (s, steps) = run((0..m).collect(), None, usize::MAX);
                 iterations += steps;
                 s
             }
@@ -805,10 +1060,10 @@ impl Assigner for Greedy {
         while done < rounds {
             // Kicks in pairs from the same incumbent, repaired side by side (a fixed pairing,
             // so the result does not depend on the number of threads): shuffle the targets
-            // of a random point's k nearest neighbours, then Frank–Wolfe and the swap search
-            // repair the rest.
+            // of a random point's k nearest neighbours, then Frank–Wolfe (from the
+            // incumbent's gradient, updated) and the swap search repair the rest.
             let batch = (rounds - done).min(KICKS_PER_BATCH);
-            let kicks: Vec<Vec<usize>> = (0..batch)
+            let kicks: Vec<(Vec<usize>, Vec<usize>)> = (0..batch)
                 .map(|_| {
                     let mut perm = best.perm.clone();
                     let centre = rng.random_range(0..m);
@@ -817,15 +1072,17 @@ impl Assigner for Greedy {
                         let q = rng.random_range(0..=t);
                         perm.swap(group[q], group[t]);
                     }
-                    perm
+                    (perm, group)
                 })
                 .collect();
-            let trials: Vec<Result<(Search<'_>, usize), AssignError>> = kicks
+            let trials: Vec<(Search<'_>, usize)> = kicks
                 .into_par_iter()
-                .map(|perm| run_capped(Start::Perm(perm), KICK_FW_STEPS))
+                .map(|(perm, _group)| {
+                    let g = best.gradient_at(&perm);
+                    search(relax(perm, Some(g), best.prices.clone(), KICK_FW_STEPS))
+                })
                 .collect();
-            for t in trials {
-                let (trial, steps) = t?;
+            for (trial, steps) in trials {
                 iterations += steps;
                 if trial.energy() < best.energy() - ACCEPT_TOL * best.energy().abs() {
                     best = trial;
@@ -835,14 +1092,7 @@ impl Assigner for Greedy {
         }
         let perm = best.perm.clone();
         let info = info_for(
-            "greedy",
-            source,
-            target,
-            &perm,
-            self.params,
-            None,
-            iterations,
-            start,
+            "greedy", source, target, &perm, params, None, iterations, start,
         );
         Ok(Assignment {
             perm,
@@ -856,6 +1106,30 @@ impl Assigner for Greedy {
 mod tests {
     use super::*;
     use crate::energy::energy_unchecked;
+
+    pub(super) fn problem<'a>(
+        da: &'a [f64],
+        db: &'a [f64],
+        c: &'a [f64],
+        ct: &'a [f64],
+        pool: &'a Pool,
+    ) -> Problem<'a> {
+        Problem {
+            da,
+            db,
+            c,
+            ct,
+            m: ct.len().isqrt(),
+            pool,
+        }
+    }
+
+    pub(super) fn transposed(c: &[f64]) -> Vec<f64> {
+        let m = c.len().isqrt();
+        let mut ct = vec![0.0; m * m];
+        transpose(&mut ct, c, m);
+        ct
+    }
 
     fn pts(n: usize, seed: u64) -> Vec<Point> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -874,7 +1148,10 @@ mod tests {
                 distance_matrix(&b),
                 cross_distance(&a, &b),
             );
-            let mut s = Search::new(&da, &db, &c, (0..37).collect(), params);
+            let ct = transposed(&c);
+            let pool = Pool::new(37 * 37);
+            let pb = problem(&da, &db, &c, &ct, &pool);
+            let mut s = Search::new(pb, (0..37).collect(), None, params);
             let mut rng = ChaCha8Rng::seed_from_u64(3);
             for _ in 0..60 {
                 let (r, t) = (rng.random_range(0..37), rng.random_range(0..37));
@@ -882,10 +1159,10 @@ mod tests {
                     s.apply(r, t);
                 }
             }
-            let fresh = Search::new(&da, &db, &c, s.perm.clone(), params);
+            let fresh = Search::new(pb, s.perm.clone(), None, params);
             for u in 0..37 {
                 for v in (u + 1)..37 {
-                    let k = u * 37 + v;
+                    let k = tri(37, u, v);
                     assert!((s.df[k] - fresh.df[k]).abs() < 1e-9, "dF({u},{v})");
                     assert!((s.dl[k] - fresh.dl[k]).abs() < 1e-12, "dL({u},{v})");
                     assert!((s.df[k] - s.direct_df(u, v)).abs() < 1e-9);
@@ -897,8 +1174,8 @@ mod tests {
             let se = crate::SwapEnergy::new(&a, &b, &s.perm, params).unwrap();
             for (u, v) in [(0, 1), (3, 30), (12, 36)] {
                 let (df, dl) = se.swap_delta_terms(u, v);
-                assert!((df - s.df[u * 37 + v]).abs() < 1e-9);
-                assert!((dl - s.dl[u * 37 + v]).abs() < 1e-12);
+                assert!((df - s.df[tri(37, u, v)]).abs() < 1e-9);
+                assert!((dl - s.dl[tri(37, u, v)]).abs() < 1e-12);
             }
         }
     }
@@ -912,11 +1189,18 @@ mod tests {
             distance_matrix(&b),
             cross_distance(&a, &b),
         );
-        let s = Search::new(&da, &db, &c, (0..25).collect(), params);
+        let ct = transposed(&c);
+        let pool = Pool::new(25 * 25);
+        let s = Search::new(
+            problem(&da, &db, &c, &ct, &pool),
+            (0..25).collect(),
+            None,
+            params,
+        );
         let (wf, wl) = (s.f_weight(), params.beta);
         for u in 0..25 {
             for v in (u + 1)..25 {
-                let k = u * 25 + v;
+                let k = tri(25, u, v);
                 let lin = wf * s.df[k] + wl * s.dl[k];
                 assert!(s.exact_delta(u, v) <= lin + 1e-15);
             }
@@ -943,7 +1227,10 @@ mod descent_tests {
             distance_matrix(&b),
             cross_distance(&a, &b),
         );
-        let mut s = Search::new(&da, &db, &c, (0..60).collect(), params);
+        let ct = tests::transposed(&c);
+        let pool = Pool::new(60 * 60);
+        let pb = tests::problem(&da, &db, &c, &ct, &pool);
+        let mut s = Search::new(pb, (0..60).collect(), None, params);
         let steps = s.descend();
         assert!(steps > 0);
         let mut se = crate::SwapEnergy::new(&a, &b, &s.perm, params).unwrap();
