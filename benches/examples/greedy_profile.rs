@@ -1,7 +1,8 @@
 //! Where `greedy`'s time goes on the bench's inputs: each stage switched on in turn, median
 //! of 9 runs, with the energy reached.
 //!
-//! `cargo run --release -p caustic-benches --example greedy_profile [N]`
+//! `cargo run --release -p caustic-benches --example greedy_profile [N [VARIANT [RUNS]]]`
+//! (one run of one variant suits `valgrind --tool=cachegrind`, with `RAYON_NUM_THREADS=1`)
 
 use caustic_assign::{Assigner, Greedy, PaperGreedy};
 use caustic_benches::{cardioid_caustic, ring_caustic};
@@ -53,14 +54,15 @@ fn main() {
         ),
         ("paper-greedy", Box::new(PaperGreedy::new())),
     ];
-    let only = std::env::args().nth(2);
+    let only = std::env::args().nth(2).filter(|o| o != "all");
+    let runs: usize = std::env::args().nth(3).map_or(9, |s| s.parse().unwrap());
     for (name, alg) in variants {
         if only.as_deref().is_some_and(|o| o != name) {
             continue;
         }
         let mut t = vec![];
         let mut e = 0.0;
-        for _ in 0..9 {
+        for _ in 0..runs {
             let s = Instant::now();
             let r = alg.assign(&a, &b).unwrap();
             t.push(s.elapsed().as_secs_f64() * 1e3);
