@@ -44,7 +44,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::energy::{cross_distance, delta_energy, diff_dot, distance_matrix};
-use crate::lap::{auction, auction_warm, solve_dense, solve_dense_warm};
+use crate::lap::{auction, auction_warm, min_max, solve_dense, solve_dense_warm};
 use crate::paper_greedy::ACCEPT_TOL;
 use crate::{AssignError, Assigner, Assignment, EnergyParams, Norm, PaperGreedy, Point, info_for};
 
@@ -723,11 +723,7 @@ fn barycenter_step(pb: Problem<'_>, params: EnergyParams) -> Vec<usize> {
 /// previous step's prices when given (the linearized costs of consecutive Frank–Wolfe steps
 /// are close, so far fewer bids are needed from a smaller starting ε).
 fn lap_step(cost: &[f64], m: usize, warm: Option<Vec<f64>>) -> (Vec<usize>, Option<Vec<f64>>) {
-    let (lo, hi) = cost
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
+    let (lo, hi) = min_max(cost);
     let range = hi - lo;
     if range.is_nan() || range <= 0.0 {
         // every assignment costs the same
@@ -744,11 +740,7 @@ fn lap_step(cost: &[f64], m: usize, warm: Option<Vec<f64>>) -> (Vec<usize>, Opti
     // them from its incumbent, whose F may be ~0 and its weight huge) would take the auction
     // forever to correct in steps of ε: start cold instead.
     let useful = |p: &[f64]| {
-        let (a, b) = p
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
+        let (a, b) = min_max(p);
         b - a <= 2.0 * range
     };
     let (perm, prices) = match warm {

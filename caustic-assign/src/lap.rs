@@ -45,11 +45,7 @@ pub struct LapSolution {
 /// ```
 pub fn solve_dense(cost: &[f64], n: usize) -> Result<LapSolution, AssignError> {
     check_dense(cost, n)?;
-    let (lo, hi) = cost
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
+    let (lo, hi) = min_max(cost);
     let range = hi - lo;
     if range <= 0.0 {
         // all costs equal: every permutation is optimal
@@ -92,6 +88,31 @@ pub fn solve_dense_warm(
         });
     }
     Ok(jv(cost, n, Some(col_potential)))
+}
+
+/// (min, max) of the values (NaN ignored, as by [`f64::min`]), in eight independent lanes:
+/// a single running min is a chain of dependent operations, several times slower on the
+/// m² entries of a cost matrix. The order does not matter to the result.
+pub(crate) fn min_max(x: &[f64]) -> (f64, f64) {
+    const W: usize = 8;
+    let mut lo = [f64::INFINITY; W];
+    let mut hi = [f64::NEG_INFINITY; W];
+    let chunks = x.chunks_exact(W);
+    let rest = chunks.remainder();
+    for ch in chunks {
+        for k in 0..W {
+            lo[k] = lo[k].min(ch[k]);
+            hi[k] = hi[k].max(ch[k]);
+        }
+    }
+    for (k, &v) in rest.iter().enumerate() {
+        lo[k] = lo[k].min(v);
+        hi[k] = hi[k].max(v);
+    }
+    (
+        lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
+        hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)),
+    )
 }
 
 fn check_dense(cost: &[f64], n: usize) -> Result<(), AssignError> {
@@ -444,9 +465,16 @@ fn best_two(row: &[f64], price: &[f64]) -> (usize, f64, f64) {
 /// Widest f64 vector handled by [`best_two_simd`] (AVX-512).
 const MAX_LANES: usize = 8;
 
-/// [`best_two`] on SIMD lanes: per lane the best and second-best value and the best's
-/// column, merged at the end with ties to the lowest column, so the result is bit-identical
-/// to the scalar loop (the same sums, no FMA). The auction spends nearly all its time here.
+/// Independent (best, second, column) accumulators of [`best_two_simd`]: each step of one
+/// depends on its previous step, so a single accumulator runs at the latency of that chain
+/// rather than at the throughput of the loads (two chains: a scan of 300 entries 200 → 130
+/// ns with 4 lanes, 100 → 85 ns with 8; more chains cost more in the merge than they save).
+const CHAINS: usize = 2;
+
+/// [`best_two`] on SIMD lanes: per lane and chain the best and second-best value and the
+/// best's column, merged at the end with ties to the lowest column, so the result is
+/// bit-identical to the scalar loop (the same sums, no FMA). The auction spends nearly all
+/// its time here.
 #[inline(always)]
 fn best_two_simd<S: Simd>(simd: S, row: &[f64], price: &[f64]) -> (usize, f64, f64) {
     let lanes = S::F64_LANES;
@@ -456,40 +484,87 @@ fn best_two_simd<S: Simd>(simd: S, row: &[f64], price: &[f64]) -> (usize, f64, f
     let (rh, rt) = S::as_simd_f64s(row);
     let (ph, pt) = S::as_simd_f64s(price);
     let inf = simd.splat_f64s(f64::INFINITY);
-    let (mut w1, mut w2) = (inf, inf);
-    let mut idx = simd.splat_f64s(0.0);
+    let mut w1 = [inf; CHAINS];
+    let mut w2 = [inf; CHAINS];
+    let mut idx = [simd.splat_f64s(0.0); CHAINS];
     let mut lane_j = [0.0f64; MAX_LANES];
-    for (l, v) in lane_j.iter_mut().enumerate().take(lanes) {
-        *v = l as f64;
+    let mut jv = [simd.splat_f64s(0.0); CHAINS];
+    for (c, v) in jv.iter_mut().enumerate() {
+        for (l, x) in lane_j.iter_mut().enumerate().take(lanes) {
+            *x = (c * lanes + l) as f64;
+        }
+        *v = simd.partial_load_f64s(&lane_j[..lanes]);
     }
-    let mut jv = simd.partial_load_f64s(&lane_j[..lanes]);
-    let step = simd.splat_f64s(lanes as f64);
-    for (&c, &q) in rh.iter().zip(ph) {
+    let step = simd.splat_f64s((CHAINS * lanes) as f64);
+    #[inline(always)]
+    fn update<S: Simd>(
+        simd: S,
+        c: S::f64s,
+        q: S::f64s,
+        w1: &mut S::f64s,
+        w2: &mut S::f64s,
+        idx: &mut S::f64s,
+        jv: S::f64s,
+    ) {
         let w = simd.add_f64s(c, q);
-        let lt = simd.less_than_f64s(w, w1);
-        w2 = simd.select_f64s(lt, w1, simd.min_f64s(w2, w));
-        idx = simd.select_f64s(lt, jv, idx);
-        w1 = simd.min_f64s(w1, w);
-        jv = simd.add_f64s(jv, step);
+        let lt = simd.less_than_f64s(w, *w1);
+        // the second lowest: w1 when w beats it, else w if lower (off the w1 → idx chain)
+        *w2 = simd.min_f64s(*w2, simd.max_f64s(*w1, w));
+        *idx = simd.select_f64s(lt, jv, *idx);
+        *w1 = simd.min_f64s(*w1, w);
     }
-    let (mut a1, mut a2, mut ai) = (
-        [0.0f64; MAX_LANES],
-        [0.0f64; MAX_LANES],
-        [0.0f64; MAX_LANES],
-    );
-    simd.partial_store_f64s(&mut a1[..lanes], w1);
-    simd.partial_store_f64s(&mut a2[..lanes], w2);
-    simd.partial_store_f64s(&mut ai[..lanes], idx);
+    let full = rh.len() / CHAINS * CHAINS;
+    for (cs, qs) in rh[..full]
+        .chunks_exact(CHAINS)
+        .zip(ph[..full].chunks_exact(CHAINS))
+    {
+        for k in 0..CHAINS {
+            update(
+                simd,
+                cs[k],
+                qs[k],
+                &mut w1[k],
+                &mut w2[k],
+                &mut idx[k],
+                jv[k],
+            );
+            jv[k] = simd.add_f64s(jv[k], step);
+        }
+    }
+    // leftover vectors, one per chain, each still in column order within its chain
+    for (k, (&c, &q)) in rh[full..].iter().zip(&ph[full..]).enumerate() {
+        update(simd, c, q, &mut w1[k], &mut w2[k], &mut idx[k], jv[k]);
+    }
+    // fold the chains into chain 0, lane by lane: lowest value (ties to the lowest column)
+    // and the second lowest of the four values
+    for k in 1..CHAINS {
+        let (b1, b2, bi) = (w1[k], w2[k], idx[k]);
+        let (a1, a2, ai) = (w1[0], w2[0], idx[0]);
+        let lt = simd.less_than_f64s(b1, a1);
+        let eq = simd.equal_f64s(b1, a1);
+        let lower = simd.less_than_f64s(bi, ai);
+        let take_b = simd.or_m64s(lt, simd.and_m64s(eq, lower));
+        w1[0] = simd.select_f64s(take_b, b1, a1);
+        idx[0] = simd.select_f64s(take_b, bi, ai);
+        w2[0] = simd.min_f64s(simd.max_f64s(a1, b1), simd.min_f64s(a2, b2));
+    }
+    let mut a1 = [0.0f64; MAX_LANES];
+    let mut a2 = [0.0f64; MAX_LANES];
+    let mut ai = [0.0f64; MAX_LANES];
+    simd.partial_store_f64s(&mut a1[..lanes], w1[0]);
+    simd.partial_store_f64s(&mut a2[..lanes], w2[0]);
+    simd.partial_store_f64s(&mut ai[..lanes], idx[0]);
+    let total = lanes;
     // best lane: lowest value, then lowest column
     let mut b = 0;
-    for l in 1..lanes {
+    for l in 1..total {
         if a1[l] < a1[b] || (a1[l] == a1[b] && ai[l] < ai[b]) {
             b = l;
         }
     }
     let (mut jb, mut v1) = (ai[b] as usize, a1[b]);
     let mut v2 = f64::INFINITY;
-    for l in 0..lanes {
+    for l in 0..total {
         if l != b && a1[l] < v2 {
             v2 = a1[l];
         }
@@ -594,7 +669,8 @@ fn auction_inline<S: Simd>(
     let mut assigned = vec![NONE; n];
     let mut queue: Vec<usize> = Vec::with_capacity(n);
     // ε below ~1e-13 of the costs buys nothing but rounding noise
-    let scale = cost.iter().fold(0.0f64, |a, c| a.max(c.abs()));
+    let (lo, hi) = min_max(cost);
+    let scale = (-lo).max(hi).max(0.0);
     let eps_end = eps_end.max(scale * 1e-13).max(f64::MIN_POSITIVE);
     let mut eps = eps_start.max(eps_end);
     let factor = factor.max(1.5);
