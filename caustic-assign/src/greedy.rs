@@ -197,8 +197,9 @@ fn block_matmul(out: &mut [f64], a: &[f64], b: &[f64], m: usize, d: usize, acc: 
 }
 
 /// m×m buffers recycled within one assignment: a fresh one costs its page faults, about as
-/// much as a pass over it, and an assignment goes through dozens. Handed out zeroed, so
-/// which buffer a caller gets never shows in a result.
+/// much as a pass over it, and an assignment goes through dozens. Handed out zeroed, or with
+/// stale contents to a caller that writes all of it before reading, so which buffer a
+/// caller gets never shows in a result.
 /// Every buffer gets the capacity of the largest request (m²), so any buffer serves any
 /// request without reallocating; untouched capacity costs nothing.
 struct Pool {
@@ -225,6 +226,25 @@ impl Pool {
         v.clear();
         v.reserve_exact(self.cap.max(len));
         v.resize(len, 0.0);
+        Buf { v, pool: self }
+    }
+
+    /// A buffer of `len` values that the caller overwrites entirely before reading any:
+    /// a recycled one keeps its old contents (zeroing m² values costs about a pass over
+    /// them), so no result can depend on which buffer it gets either.
+    fn take_overwritten(&self, len: usize) -> Buf<'_> {
+        let mut v = self
+            .bufs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .pop()
+            .unwrap_or_default();
+        v.reserve_exact(self.cap.max(len).saturating_sub(v.len()));
+        if v.len() >= len {
+            v.truncate(len);
+        } else {
+            v.resize(len, 0.0);
+        }
         Buf { v, pool: self }
     }
 
@@ -294,12 +314,21 @@ impl<'a> Problem<'a> {
         let mut l = 0.0;
         for i in 0..m {
             let (darow, dbrow) = (&da[i * m..(i + 1) * m], &db[perm[i] * m..(perm[i] + 1) * m]);
-            let mut row = 0.0;
-            for j in 0..m {
-                let d = darow[j] - dbrow[perm[j]];
-                row += d * d;
+            // four partial sums: one would make this a chain of dependent additions
+            let mut acc = [0.0f64; 4];
+            let (dh, dt) = darow.split_at(m - m % 4);
+            let (ph, pt) = perm.split_at(m - m % 4);
+            for (dc, pc) in dh.chunks_exact(4).zip(ph.chunks_exact(4)) {
+                for k in 0..4 {
+                    let d = dc[k] - dbrow[pc[k]];
+                    acc[k] += d * d;
+                }
             }
-            f += row;
+            for (&x, &pj) in dt.iter().zip(pt) {
+                let d = x - dbrow[pj];
+                acc[0] += d * d;
+            }
+            f += (acc[0] + acc[1]) + (acc[2] + acc[3]);
             l += c[i * m + perm[i]];
         }
         (f, l)
@@ -312,7 +341,7 @@ impl<'a> Problem<'a> {
         for &pk in perm {
             q.v.extend_from_slice(&db[pk * m..(pk + 1) * m]);
         }
-        let mut g = self.pool.take(m * m);
+        let mut g = self.pool.take_overwritten(m * m);
         matmul(&mut g, self.da, &q, m);
         g
     }
@@ -384,9 +413,10 @@ impl<'a> Search<'a> {
             pb,
             g_perm: perm.clone(),
             perm,
-            p: pb.pool.take(m * m),
-            df: pb.pool.take(m * (m - 1) / 2),
-            dl: pb.pool.take(m * (m - 1) / 2),
+            // all three are written in full by `rebuild`
+            p: pb.pool.take_overwritten(m * m),
+            df: pb.pool.take_overwritten(m * (m - 1) / 2),
+            dl: pb.pool.take_overwritten(m * (m - 1) / 2),
             f: 0.0,
             l: 0.0,
             g,
@@ -431,7 +461,7 @@ impl<'a> Search<'a> {
         }
         self.f = f;
         self.l = l;
-        let mut gt = self.pb.pool.take(m * m);
+        let mut gt = self.pb.pool.take_overwritten(m * m);
         transpose(&mut gt, g, m);
         let gdiag: Vec<f64> = (0..m).map(|v| g[v * m + perm[v]]).collect();
         let cdiag: Vec<f64> = (0..m).map(|v| c[v * m + perm[v]]).collect();
@@ -803,7 +833,8 @@ fn frank_wolfe<'a>(
         e: params.combine(f, l, m),
         laps: 0,
     };
-    let mut cost = pb.pool.take(m * m);
+    // written in full before each LAP
+    let mut cost = pb.pool.take_overwritten(m * m);
     while r.laps < lim.max_steps {
         let w = match params.norm {
             Norm::Squared => base,
