@@ -736,6 +736,36 @@ mod tests {
     }
 
     #[test]
+    fn eight_lane_min_max_equals_a_fold() {
+        let mut s = 11u64;
+        for len in 0..40 {
+            let x: Vec<f64> = (0..len)
+                .map(|k| {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    if k % 7 == 3 {
+                        f64::NAN
+                    } else {
+                        (s % 1000) as f64 - 500.0
+                    }
+                })
+                .collect();
+            let fold = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+            let got = min_max(&x);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (fold.0.to_bits(), fold.1.to_bits()),
+                "len {len}"
+            );
+        }
+    }
+
+    #[test]
     fn auction_is_eps_optimal() {
         let n = 40;
         let mut s = 99u64;
