@@ -217,16 +217,9 @@ impl Pool {
 
     /// A zeroed buffer of `len` values.
     fn take(&self, len: usize) -> Buf<'_> {
-        let mut v = self
-            .bufs
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .pop()
-            .unwrap_or_default();
-        v.clear();
-        v.reserve_exact(self.cap.max(len));
-        v.resize(len, 0.0);
-        Buf { v, pool: self }
+        let mut b = self.take_overwritten(len);
+        b.v.fill(0.0);
+        b
     }
 
     /// A buffer of `len` values that the caller overwrites entirely before reading any:
@@ -240,11 +233,7 @@ impl Pool {
             .pop()
             .unwrap_or_default();
         v.reserve_exact(self.cap.max(len).saturating_sub(v.len()));
-        if v.len() >= len {
-            v.truncate(len);
-        } else {
-            v.resize(len, 0.0);
-        }
+        v.resize(len, 0.0);
         Buf { v, pool: self }
     }
 
