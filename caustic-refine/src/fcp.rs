@@ -31,7 +31,8 @@
 //!   d2 = its squared distance, and exact ⇔ the entry's `bpos` is its group. Its distance is
 //!   d(i) itself for as long as v lives, because only removals happen: nothing closer can
 //!   appear and v is still there.
-//! * When v's last point is matched, v dies; its group (if non-empty) is melded into the group
+//! * When v's last point is matched, v dies. A group of at most `EAGER_MAX` entries is
+//!   re-queried at once (exact entries again). A larger group is melded into the group
 //!   of a live position s near v (the nearest live one in v's leaf, else the nearest of
 //!   all), after adding Δ ≥ ‖v − s‖ / q + 2 to all its keys in
 //!   O(1) (a lazy tag). By the triangle inequality ‖i − s‖ ≤ ‖i − v‖ + ‖v − s‖, so (U) holds
@@ -84,6 +85,14 @@ use crate::{Point, RefineError, validate_bijective};
 /// `cached` reads as "not certified", never as "no other target".
 const REQUERY_K: usize = 2;
 
+/// A dead target's group of at most this many entries is re-queried at once instead of
+/// melded. Each melded bound must later reach the top, be popped and be queried anyway, so
+/// for a small group the meld only adds heap work; a large group (many sources far from B
+/// sharing one nearest target) is melded, which is what keeps such inputs from costing
+/// Θ(m²). Cachegrind, 100k inputs (1 thread): noise 493 → 462 M instructions; blend bench
+/// inputs within 0.1 %.
+const EAGER_MAX: usize = 2;
+
 /// Counters of one farthest-closest run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FcpStats {
@@ -93,7 +102,8 @@ pub struct FcpStats {
     pub target_positions: usize,
     /// Nearest-neighbour queries from a source entry (the initial pass included).
     pub queries: usize,
-    /// Queries of entries whose bound reached the top non-exact (a subset of `queries`).
+    /// Queries of entries whose bound reached the top non-exact, or whose small group's
+    /// target died (a subset of `queries`).
     pub requeries: usize,
     /// Queries that searched the kd-tree (the rest were answered by the cached k nearest);
     /// includes the melds' neighbour searches (those not answered in the dead target's leaf).
@@ -262,6 +272,7 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
 
     let mut perm = vec![usize::MAX; m];
     let mut matched = 0;
+    let mut small: Vec<u32> = Vec::with_capacity(EAGER_MAX);
     while matched < m {
         let g = gh.top().expect("unmatched sources have entries");
         let e = root[g as usize];
@@ -365,7 +376,19 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
         }
         if w_dead {
             let rw = root[wb];
-            if rw != NIL {
+            if rw != NIL && groups.collect(rw, EAGER_MAX, &mut small) {
+                // A small group: query its entries now (exact at once) rather than meld
+                // bounds that would reach the top, be popped and be queried anyway.
+                root[wb] = NIL;
+                for &n in &small {
+                    let p = n as usize;
+                    let (s, d2) = requery(p, &mut groups.e, &tree, &mut stats, &mut scratch);
+                    stats.requeries += 1;
+                    let stamp = tree.key(s);
+                    insert(&mut groups, &mut root, n, s, s, d2, exact_key(d2), stamp);
+                    refresh(&mut gh, &groups, &root, s);
+                }
+            } else if rw != NIL {
                 // Any live s keeps (U); a near one keeps the bounds tight. The dead
                 // position's own leaf usually has one (no tree search), else search.
                 let leaf = tree.leaf(w);

@@ -204,6 +204,28 @@ impl Groups {
         }
     }
 
+    /// Whether the heap rooted at `n` has at most `max` (≥ 1) nodes; if so they are in `out`
+    /// (in no particular order). The walk stops at the first node past `max`.
+    pub fn collect(&self, n: u32, max: usize, out: &mut Vec<u32>) -> bool {
+        out.clear();
+        out.push(n);
+        let mut k = 0;
+        while k < out.len() {
+            let x = &self.e[out[k] as usize];
+            // A root's sibling link is not part of its heap.
+            for c in [x.left, if k == 0 { NIL } else { x.right }] {
+                if c != NIL {
+                    if out.len() >= max {
+                        return false;
+                    }
+                    out.push(c);
+                }
+            }
+            k += 1;
+        }
+        true
+    }
+
     /// Add `t` to every key of the heap rooted at `n`.
     #[inline]
     pub fn add_all(&mut self, n: u32, t: u64) {
@@ -461,6 +483,17 @@ mod tests {
                         continue;
                     }
                     let r = root[g];
+                    // `collect` lists exactly the group's nodes when there are few enough
+                    let mut few = Vec::new();
+                    let max = rng.random_range(1..6);
+                    let listed = groups.collect(r, max, &mut few);
+                    assert_eq!(listed, model[g].len() <= max, "step {step}");
+                    if listed {
+                        few.sort_unstable();
+                        let mut want: Vec<u32> = model[g].iter().map(|x| x.0).collect();
+                        want.sort_unstable();
+                        assert_eq!(few, want, "step {step}");
+                    }
                     let prio_of = |&(node, key): &(u32, u64)| {
                         let x = &groups.e[node as usize];
                         Prio {
