@@ -69,47 +69,60 @@ fn iteration(c: &mut Criterion) {
     g.finish();
 }
 
-/// Photons emitted per blended iteration: about 100k of them are caustic photons in `ring`.
-const BLEND_PHOTONS: usize = 130_000;
+/// Photons emitted per blended iteration: about 100k of them are caustic photons in `ring`,
+/// and in `sphere` (its two caustics together).
+const BLEND_PHOTONS: [(&str, usize); 2] = [("ring", 130_000), ("sphere", 350_000)];
 
 /// Issue 5's "one blended iteration of 100k caustic photons ≤ 150 ms end to end": one SPPM
-/// iteration of `ring` (camera pass, tracing, then the caustic-blend editor: project, sample
-/// the target, evaluate y, refine, paths at t = 0.5, back-project; then splatting) with fresh
-/// photons every time (a new iteration index, so nothing is reused from a cache). The blend
-/// itself (assignment, spline fit) is built in the first, untimed iteration.
+/// iteration (camera pass, tracing, then the caustic-blend editor: project, sample the
+/// target, evaluate y, refine, paths at t = 0.5, back-project; then splatting) with fresh
+/// photons every time (a new iteration index, so nothing is reused from a cache). The blends
+/// themselves (assignment, spline fit) are built in the first, untimed iteration. `ring` has
+/// one caustic (the demo's: a heart); `sphere` two, each with its own target (a heart and a
+/// star), which the editor blends side by side.
 fn blended_iteration(c: &mut Criterion) {
     let mut g = c.benchmark_group("sppm_blended_iteration");
     g.sample_size(10)
         .measurement_time(Duration::from_secs(6))
         .warm_up_time(Duration::from_secs(1));
-    let scene = Scene::builtin("ring").unwrap();
-    let opts = RenderOptions::new()
-        .size(320, 240)
-        .photons(BLEND_PHOTONS)
-        .iterations(1_000_000);
-    // the demo's target and parameters
-    let heart = Target::luma(&Canvas::new(512, 512).shape(Shape::Heart).unwrap());
-    let params = BlendParams::new()
-        .beta(2e-4)
-        .affine(caustic_target::Affine2::scale(0.35));
-    let mut editor = BlendEditor::new(vec![heart], params);
-    let mut r = Renderer::new(&scene, opts).unwrap();
-    r.begin_frame(0, 0.5);
-    r.iterate(&mut editor).unwrap();
-    let s = r.iterate(&mut editor).unwrap();
-    eprintln!(
-        "ring 320x240 blended at t = 0.5, {BLEND_PHOTONS} photons: camera {:.1} ms, tracing {:.1} ms, \
-         editing (project, blend, back-project) {:.1} ms, splatting {:.1} ms, {} caustic photons",
-        1e3 * s.seconds_camera,
-        1e3 * s.seconds_tracing,
-        1e3 * s.seconds_editing,
-        1e3 * s.seconds_splatting,
-        s.caustic_photons
-    );
-    g.throughput(Throughput::Elements(s.caustic_photons));
-    g.bench_function("ring_320x240_130k_photons_t0.5", |b| {
-        b.iter(|| black_box(r.iterate(&mut editor).unwrap()))
-    });
+    for (name, photons) in BLEND_PHOTONS {
+        let scene = Scene::builtin(name).unwrap();
+        let opts = RenderOptions::new()
+            .size(320, 240)
+            .photons(photons)
+            .iterations(1_000_000);
+        // the demo's target and parameters
+        let shape = |s| Target::luma(&Canvas::new(512, 512).shape(s).unwrap());
+        let targets = if name == "sphere" {
+            vec![shape(Shape::Heart), shape(Shape::Star)]
+        } else {
+            vec![shape(Shape::Heart)]
+        };
+        let params = BlendParams::new()
+            .beta(2e-4)
+            .affine(caustic_target::Affine2::scale(0.35));
+        let mut editor = BlendEditor::new(targets, params);
+        let mut r = Renderer::new(&scene, opts).unwrap();
+        r.begin_frame(0, 0.5);
+        r.iterate(&mut editor).unwrap();
+        let s = r.iterate(&mut editor).unwrap();
+        eprintln!(
+            "{name} 320x240 blended at t = 0.5, {photons} photons: camera {:.1} ms, tracing {:.1} ms, \
+             editing (project, blend, back-project) {:.1} ms, splatting {:.1} ms, {} caustic photons \
+             in {} blended caustics",
+            1e3 * s.seconds_camera,
+            1e3 * s.seconds_tracing,
+            1e3 * s.seconds_editing,
+            1e3 * s.seconds_splatting,
+            s.caustic_photons,
+            editor.assignments().len()
+        );
+        g.throughput(Throughput::Elements(s.caustic_photons));
+        g.bench_function(
+            format!("{name}_320x240_{}k_photons_t0.5", photons / 1000),
+            |b| b.iter(|| black_box(r.iterate(&mut editor).unwrap())),
+        );
+    }
     g.finish();
 }
 

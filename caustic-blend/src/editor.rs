@@ -121,6 +121,10 @@ impl BlendEditor {
 }
 
 impl PhotonEditor for BlendEditor {
+    /// The caustics are blended side by side (each is a sequential farthest-closest
+    /// refinement, so a scene with several caustics would otherwise leave cores idle); each
+    /// caustic's result depends on its own photons alone, so nothing depends on the thread
+    /// count. The first error in group order is returned.
     fn edit(&mut self, ctx: &EditContext<'_>, groups: &mut [PhotonGroup]) -> Result<(), EditError> {
         if !self.assigned {
             self.build(groups)?;
@@ -128,52 +132,92 @@ impl PhotonEditor for BlendEditor {
         if ctx.t == 0.0 {
             return Ok(());
         }
-        for g in groups.iter_mut() {
-            let Some(Some(state)) = self.states.get_mut(&g.source) else {
-                continue;
-            };
-            let key = (
-                g.photons.len(),
-                g.photons
-                    .first()
-                    .map_or([0; 3], |p| p.position.map(f64::to_bits)),
-            );
-            let hit = matches!(state.cache.get(&ctx.iteration), Some(c) if c.key == key);
-            let mut fresh = None;
-            if !hit {
-                let pos: Vec<[f64; 3]> = g.photons.iter().map(|p| p.position).collect();
-                let rgb: Vec<[f64; 3]> = g.photons.iter().map(|p| p.flux).collect();
-                let it = state.blend.iteration(&pos, &rgb, ctx.iteration as u64)?;
-                self.rejected += it.rejected().len() as u64;
-                if state.cache.len() < CACHE_LIMIT || state.cache.contains_key(&ctx.iteration) {
-                    state.cache.insert(ctx.iteration, Cached { key, it });
-                } else {
-                    fresh = Some(it);
+        use rayon::prelude::*;
+        let mut states: HashMap<SourceId, &mut GroupState> = self
+            .states
+            .iter_mut()
+            .filter_map(|(id, st)| st.as_mut().map(|st| (*id, st)))
+            .collect();
+        let mut work = Vec::new();
+        let mut taken = std::collections::HashSet::new();
+        let mut again = Vec::new();
+        for (k, g) in groups.iter_mut().enumerate() {
+            match states.remove(&g.source) {
+                Some(st) => {
+                    taken.insert(g.source);
+                    work.push((k, g, st));
                 }
+                // a second group of an id already taken (the renderer never sends one)
+                None if taken.contains(&g.source) => again.push(k),
+                None => {}
             }
-            let it = match &fresh {
-                Some(it) => it,
-                None => &state.cache[&ctx.iteration].it,
-            };
-            let frame = it.at(ctx.scene as &dyn RayCast, ctx.t)?;
-            if frame.source.len() != g.photons.len() {
-                return Err("the blend must be bijective to edit photons (use a bijective refinement: farthest-closest, random or inverse-cdf)".into());
-            }
-            for ((&i, mv), rgb) in frame.source.iter().zip(&frame.moves).zip(&frame.rgb) {
-                let p = &mut g.photons[i];
-                match mv {
-                    Move::Keep => {}
-                    Move::To(h) => {
-                        p.move_to(h.point, h.normal);
-                        p.flux = *rgb;
-                    }
-                    Move::Missed => {
-                        p.dropped = true;
-                        self.rejected += 1;
-                    }
-                }
+        }
+        let mut done: Vec<(usize, Result<u64, EditError>)> = work
+            .into_par_iter()
+            .map(|(k, g, st)| (k, edit_group(ctx, g, st)))
+            .collect();
+        done.sort_by_key(|d| d.0);
+        for (_, r) in done {
+            self.rejected += r?;
+        }
+        for k in again {
+            let g = &mut groups[k];
+            if let Some(Some(st)) = self.states.get_mut(&g.source) {
+                self.rejected += edit_group(ctx, g, st)?;
             }
         }
         Ok(())
     }
+}
+
+/// Blend one caustic's photons at the frame's t (the iteration is computed once per
+/// iteration index and cached); returns the photons rejected.
+fn edit_group(
+    ctx: &EditContext<'_>,
+    g: &mut PhotonGroup,
+    state: &mut GroupState,
+) -> Result<u64, EditError> {
+    let mut rejected = 0;
+    let key = (
+        g.photons.len(),
+        g.photons
+            .first()
+            .map_or([0; 3], |p| p.position.map(f64::to_bits)),
+    );
+    let hit = matches!(state.cache.get(&ctx.iteration), Some(c) if c.key == key);
+    let mut fresh = None;
+    if !hit {
+        let pos: Vec<[f64; 3]> = g.photons.iter().map(|p| p.position).collect();
+        let rgb: Vec<[f64; 3]> = g.photons.iter().map(|p| p.flux).collect();
+        let it = state.blend.iteration(&pos, &rgb, ctx.iteration as u64)?;
+        rejected += it.rejected().len() as u64;
+        if state.cache.len() < CACHE_LIMIT || state.cache.contains_key(&ctx.iteration) {
+            state.cache.insert(ctx.iteration, Cached { key, it });
+        } else {
+            fresh = Some(it);
+        }
+    }
+    let it = match &fresh {
+        Some(it) => it,
+        None => &state.cache[&ctx.iteration].it,
+    };
+    let frame = it.at(ctx.scene as &dyn RayCast, ctx.t)?;
+    if frame.source.len() != g.photons.len() {
+        return Err("the blend must be bijective to edit photons (use a bijective refinement: farthest-closest, random or inverse-cdf)".into());
+    }
+    for ((&i, mv), rgb) in frame.source.iter().zip(&frame.moves).zip(&frame.rgb) {
+        let p = &mut g.photons[i];
+        match mv {
+            Move::Keep => {}
+            Move::To(h) => {
+                p.move_to(h.point, h.normal);
+                p.flux = *rgb;
+            }
+            Move::Missed => {
+                p.dropped = true;
+                rejected += 1;
+            }
+        }
+    }
+    Ok(rejected)
 }

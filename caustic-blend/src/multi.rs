@@ -82,14 +82,15 @@ impl MultiBlend {
         &mut self.blends
     }
 
-    /// Iteration `index` of a photon set with ids.
+    /// Iteration `index` of a photon set with ids (the caustics side by side, in parallel;
+    /// the result does not depend on the number of threads).
     pub fn iteration(&self, photons: &Photons, index: u64) -> Result<MultiIteration, BlendError> {
         photons.validate(What::Photons)?;
         let ids = photons
             .source_ids()
             .ok_or(BlendError::MissingIds(What::Photons))?;
         let mut claimed = vec![false; photons.len()];
-        let mut parts = Vec::with_capacity(self.blends.len());
+        let mut todo = Vec::with_capacity(self.blends.len());
         for (id, blend) in &self.blends {
             let idx: Vec<usize> = (0..ids.len()).filter(|&k| ids[k] == *id).collect();
             if idx.is_empty() {
@@ -98,9 +99,18 @@ impl MultiBlend {
             for &k in &idx {
                 claimed[k] = true;
             }
-            let it = blend.iteration(&photons.select(&idx), index)?;
-            parts.push((*id, idx, it));
+            todo.push((*id, blend, idx));
         }
+        // The caustics side by side: each refinement is sequential, and each caustic's
+        // iteration depends on its own photons alone. The first error in order is returned.
+        let done: Vec<Result<Part, BlendError>> = todo
+            .into_par_iter()
+            .map(|(id, blend, idx)| {
+                let it = blend.iteration(&photons.select(&idx), index)?;
+                Ok((id, idx, it))
+            })
+            .collect();
+        let parts = done.into_iter().collect::<Result<Vec<_>, _>>()?;
         let passthrough: Vec<usize> = (0..photons.len()).filter(|&k| !claimed[k]).collect();
         Ok(MultiIteration {
             m: photons.len(),
@@ -113,6 +123,9 @@ impl MultiBlend {
     }
 }
 
+/// One caustic's share of a [`MultiIteration`]: its id, its photons' indices, its iteration.
+type Part = (u32, Vec<usize>, Iteration);
+
 /// One iteration of a [`MultiBlend`].
 #[derive(Debug)]
 pub struct MultiIteration {
@@ -120,7 +133,7 @@ pub struct MultiIteration {
     positions: Vec<crate::Point>,
     flux: Vec<f64>,
     rgb: Option<Vec<[f64; 3]>>,
-    parts: Vec<(u32, Vec<usize>, Iteration)>,
+    parts: Vec<Part>,
     passthrough: Vec<usize>,
 }
 

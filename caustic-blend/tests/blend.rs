@@ -366,6 +366,13 @@ fn several_caustics_go_to_their_own_targets() {
     }
     let metrics = it.metrics(0.5).unwrap();
     assert_eq!(metrics.len(), 2);
+    // the caustics are computed side by side: the same bytes on one thread
+    let alone = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| bits(&multi.iteration(&photons, 0).unwrap().at(0.5).unwrap()));
+    assert!(alone == bits(&it.at(0.5).unwrap()));
     // photons of an id without a target pass through unchanged
     let mut pos = photons.positions().to_vec();
     pos.push([0.0, 9.0]);

@@ -1,0 +1,45 @@
+//! The renderer's blend editor (feature `sppm`) on a scene with two caustics: each gets its
+//! own target, and the frames are bitwise the same on any number of threads (the caustics
+//! are blended side by side).
+#![cfg(feature = "sppm")]
+
+use caustic_blend::{BlendEditor, BlendParams, Target};
+use caustic_sppm::{Image, RenderOptions, Scene, render};
+use caustic_target::{Affine2, Canvas, Shape};
+
+fn render_sphere(threads: usize) -> (Vec<Image>, usize) {
+    let scene = Scene::builtin("sphere").unwrap();
+    let opts = RenderOptions::new()
+        .size(48, 36)
+        .photons(60_000)
+        .iterations(2)
+        .frames(2);
+    let shape = |s| Target::luma(&Canvas::new(96, 96).shape(s).unwrap());
+    let params = BlendParams::new()
+        .subset(80)
+        .beta(2e-4)
+        .affine(Affine2::scale(0.35));
+    let mut editor = BlendEditor::new(vec![shape(Shape::Heart), shape(Shape::Star)], params);
+    let frames = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| {
+            render(&scene, &opts, &mut editor, &mut |_| {})
+                .unwrap()
+                .frames
+        });
+    (frames, editor.assignments().len())
+}
+
+#[test]
+fn two_caustics_blend_to_their_targets_identically_on_any_thread_count() {
+    let (one, blended) = render_sphere(1);
+    assert_eq!(blended, 2, "both caustics of `sphere` get a target");
+    // t = 1 moved the photons: the last frame is not the first
+    assert_ne!(one[0], one[1]);
+    for threads in [2, 3] {
+        let (other, _) = render_sphere(threads);
+        assert!(other == one, "{threads} threads");
+    }
+}
