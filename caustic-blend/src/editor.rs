@@ -145,19 +145,19 @@ impl PhotonEditor for BlendEditor {
             match states.remove(&g.source) {
                 Some(st) => {
                     taken.insert(g.source);
-                    work.push((k, g, st));
+                    work.push((g, st));
                 }
                 // a second group of an id already taken (the renderer never sends one)
                 None if taken.contains(&g.source) => again.push(k),
                 None => {}
             }
         }
-        let mut done: Vec<(usize, Result<u64, EditError>)> = work
+        // (an indexed parallel collect keeps the groups' order)
+        let done: Vec<Result<u64, EditError>> = work
             .into_par_iter()
-            .map(|(k, g, st)| (k, edit_group(ctx, g, st)))
+            .map(|(g, st)| edit_group(ctx, g, st))
             .collect();
-        done.sort_by_key(|d| d.0);
-        for (_, r) in done {
+        for r in done {
             self.rejected += r?;
         }
         for k in again {
