@@ -1,6 +1,6 @@
 //! The renderer's blend editor (feature `sppm`) on a scene with two caustics: each gets its
 //! own target, and the frames are bitwise the same on any number of threads (the caustics
-//! are blended side by side).
+//! are blended side by side); and on `glass`, where every blended photon finds a receiver.
 #![cfg(feature = "sppm")]
 
 use caustic_blend::{BlendEditor, BlendParams, Target};
@@ -42,4 +42,24 @@ fn two_caustics_blend_to_their_targets_identically_on_any_thread_count() {
         let (other, _) = render_sphere(threads);
         assert!(other == one, "{threads} threads");
     }
+}
+
+/// `glass` blended to text: at t = 1 every caustic photon lands on the table, none is
+/// dropped for want of a receiver (the letters under the glass included; before the tumbler
+/// was lifted off the table's plane, 11 % were dropped).
+#[test]
+fn glass_blended_to_text_drops_no_photon() {
+    let scene = Scene::builtin("glass").unwrap();
+    let opts = RenderOptions::new()
+        .size(32, 32)
+        .photons(30_000)
+        .iterations(1)
+        .frames(2);
+    let text = Target::luma(&Canvas::new(256, 96).text("WHISKEY").unwrap());
+    let mut editor = BlendEditor::new(vec![text], BlendParams::new().subset(80));
+    let out = render(&scene, &opts, &mut editor, &mut |_| {}).unwrap();
+    let last = out.stats.last().unwrap();
+    assert_eq!(last.t, 1.0);
+    assert!(last.caustic_photons > 1_000, "{last:?}");
+    assert_eq!(last.dropped_photons, 0, "{last:?}");
 }

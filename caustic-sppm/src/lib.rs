@@ -132,7 +132,7 @@
 //!
 //! [[objects]]
 //! type = "tumbler"            # a glass: outer wall, inner wall, rounded rim, thick bottom
-//! base = [1.0, 1.0, 0.0]
+//! base = [1.0, 1.0, 0.001]    # just above the floor (see `Shape::tumbler`)
 //! radius = 0.35
 //! height = 0.9
 //! wall = 0.03

@@ -61,6 +61,9 @@ pub(crate) struct Hit {
 /// The names [`Scene::builtin`] knows.
 pub const BUILTIN_SCENES: [&str; 3] = ["ring", "sphere", "glass"];
 
+/// Where the `glass` scene's tumbler stands: just above the table (see [`Scene::builtin`]).
+const TUMBLER_BASE: [f64; 3] = [0.0, 0.0, 1e-3];
+
 impl Scene {
     /// A scene from its parts; checks every field.
     ///
@@ -295,8 +298,13 @@ impl Scene {
             )
             .map(|s| s.with_render_options(opts)),
             "glass" => {
+                // The glass stands 10⁻³ above the table. With its base in the table's plane
+                // the two surfaces coincide: a ray leaving through the base meets either first
+                // (rounding decides), and when it meets the base first the next hit is sought
+                // beyond the table. Light through the bottom was lost that way, and a blend
+                // dropped the photons it moved under the glass (11 % at t = 1 with text).
                 let tumbler =
-                    Shape::tumbler([0.0; 3], 0.35, 0.9, 0.03, 0.12, 96).map_err(|error| {
+                    Shape::tumbler(TUMBLER_BASE, 0.35, 0.9, 0.03, 0.12, 96).map_err(|error| {
                         SppmError::Invalid {
                             element: "tumbler".into(),
                             error,

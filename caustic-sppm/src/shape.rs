@@ -89,6 +89,12 @@ impl Shape {
 
     /// A tumbler glass standing on `base` (z up): outer wall of `radius`, walls `wall` thick,
     /// a solid bottom `bottom` thick and a rounded rim, revolved with `segments` steps.
+    ///
+    /// To stand it on a table, put `base` a little above the table's plane (the built-in
+    /// `glass` scene uses 10⁻³). In the plane, base and table coincide: a ray leaving through
+    /// the base meets either first as rounding decides, and after the base its next hit is
+    /// sought beyond the table, so part of the light through the bottom (and of a photon
+    /// editor's back projection onto the table under the glass) is lost.
     pub fn tumbler(
         base: [f64; 3],
         radius: f64,

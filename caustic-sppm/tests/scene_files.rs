@@ -495,6 +495,34 @@ fn scene_is_a_raycast() {
     );
 }
 
+/// From inside the tumbler (where ō of its caustic lies), rays down through its thick bottom
+/// reach the table under it, in the built-in scene and in its file: the glass stands just
+/// above the table's plane. (Standing in that plane, base and table coincided, and rays that
+/// met the base first skipped the table: 1383 of 12,346 photons dropped in the blend test.)
+#[test]
+fn the_table_under_the_tumbler_is_a_receiver() {
+    let file = Scene::from_file(format!("{DIR}/scenes/glass.toml")).unwrap();
+    for scene in [Scene::builtin("glass").unwrap(), file] {
+        let from = [0.1, 0.03, 0.36];
+        // points on the table under the bottom (the glass's outer radius is 0.35)
+        let under = (0..10).flat_map(|r| {
+            (0..12).map(move |a| {
+                let (rho, phi) = (0.03 * r as f64, std::f64::consts::TAU * a as f64 / 12.0);
+                [rho * phi.cos(), rho * phi.sin()]
+            })
+        });
+        for [x, y] in under {
+            let d = [x - from[0], y - from[1], -from[2]];
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = d.map(|c| c / n);
+            let hit = scene.receivers().cast(from, d, 1e-9);
+            let h = hit.unwrap_or_else(|| panic!("({x}, {y}) under the glass: missed"));
+            assert!(h.point[2].abs() < 1e-9, "({x}, {y}): {h:?}");
+            assert!((h.point[0] - x).abs() < 1e-9 && (h.point[1] - y).abs() < 1e-9);
+        }
+    }
+}
+
 #[test]
 fn receivers_pass_through_specular_objects() {
     use caustic_project::RayCast;
