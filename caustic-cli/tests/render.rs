@@ -133,3 +133,31 @@ fn bad_scenes_and_targets_are_one_line() {
     );
     run(r("builtin:ring", &["--size", "10"]), "--size");
 }
+
+/// A glass standing exactly on the table renders, with one warning line naming the file,
+/// both objects and the fix; the shipped scene (lifted off the table) warns about nothing.
+#[test]
+fn coinciding_surfaces_are_warned_about() {
+    let d = tempdir("render", "coincide");
+    let shipped = format!(
+        "{}/../caustic-sppm/scenes/glass.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&shipped).unwrap();
+    let on_table = text.replace("base = [0.0, 0.0, 0.001]", "base = [0.0, 0.0, 0.0]");
+    assert_ne!(on_table, text);
+    std::fs::write(d.join("on_table.toml"), on_table).unwrap();
+    for (scene, warnings) in [("on_table.toml", 1), (shipped.as_str(), 0)] {
+        let mut args = vec!["render", "--scene", scene, "--out", "out"];
+        args.extend(["--size", "24x24", "--iterations", "1", "--photons", "2000"]);
+        let out = caustic(&args, &d);
+        assert!(out.status.success(), "{scene}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let lines: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
+        assert_eq!(lines.len(), warnings, "{scene}: {err}");
+        for l in lines {
+            assert!(l.starts_with("caustic: warning: on_table.toml: "), "{l}");
+            assert!(l.contains("\"tumbler\"") && l.contains("\"table\"") && l.contains("0.001"));
+        }
+    }
+}

@@ -180,6 +180,46 @@ impl Scene {
         (b.min.to_array(), b.max.to_array())
     }
 
+    /// Warnings about surfaces that coincide: a flat face of a specular object lying in the
+    /// plane of a diffuse plane, quad or disk, and on it. Such a face and the receiver are the
+    /// same surface up to rounding, so a ray meets either first, and after the face the next
+    /// hit is sought beyond the receiver: light leaving a glass through a base that rests
+    /// exactly on a table, or a mirror lying exactly on it, partly misses the table. Lift the
+    /// object by a small gap (the built-in `glass` scene uses 10⁻³). Checked: the triangles
+    /// of dielectric meshes, the caps of dielectric rings, and specular planes, quads and
+    /// disks. Opaque conductors standing on a receiver are fine and not reported.
+    pub fn coincident_surfaces(&self) -> Vec<String> {
+        let tol = 10.0 * self.eps;
+        let name = |i: usize| {
+            let o = &self.objects[i];
+            format!("object {i} ({} \"{}\")", o.shape.kind(), o.name)
+        };
+        let mut out = Vec::new();
+        for (j, r) in self.objects.iter().enumerate() {
+            if r.material.is_specular() {
+                continue;
+            }
+            let Some(recv) = FlatReceiver::of(&r.shape) else {
+                continue;
+            };
+            for (i, o) in self.objects.iter().enumerate() {
+                if i == j || !o.material.is_specular() {
+                    continue;
+                }
+                let dielectric = matches!(o.material, Material::Dielectric { .. });
+                if flat_faces(&o.shape, dielectric).any(|f| recv.holds(&f, tol)) {
+                    out.push(format!(
+                        "{} has a flat face on {}: light crossing that face may miss the \
+                         receiver (the two surfaces coincide); lift it by a small gap, e.g. 0.001",
+                        name(i),
+                        name(j)
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// Nearest hit with `t_min < t < tmax`.
     #[inline]
     pub(crate) fn hit(&self, o: V3, d: V3, t_min: f64, tmax: f64) -> Option<Hit> {
@@ -403,5 +443,120 @@ impl RayCast for Receivers<'_> {
             t0 = h.t + scene.eps.max(h.t * 1e-9);
         }
         None
+    }
+}
+
+/// A flat receiver: a point, its unit normal, and its extent.
+struct FlatReceiver {
+    c: V3,
+    n: V3,
+    /// Quad half-axes, or a disk's radius (`None` for an infinite plane).
+    extent: Option<Extent>,
+}
+
+enum Extent {
+    Quad(V3, V3),
+    Disk(f64),
+}
+
+impl FlatReceiver {
+    fn of(shape: &Shape) -> Option<FlatReceiver> {
+        match *shape {
+            Shape::Plane { point, normal } => Some(FlatReceiver {
+                c: v3(point),
+                n: v3(normal).normalize(),
+                extent: None,
+            }),
+            Shape::Quad { center, u, v } => Some(FlatReceiver {
+                c: v3(center),
+                n: v3(u).cross(v3(v)).normalize(),
+                extent: Some(Extent::Quad(v3(u), v3(v))),
+            }),
+            Shape::Disk {
+                center,
+                normal,
+                radius,
+            } => Some(FlatReceiver {
+                c: v3(center),
+                n: v3(normal).normalize(),
+                extent: Some(Extent::Disk(radius)),
+            }),
+            _ => None,
+        }
+    }
+
+    /// Whether the face (its corners) lies in the receiver's plane, facing along its normal
+    /// either way, and its centroid on the receiver.
+    fn holds(&self, face: &[V3], tol: f64) -> bool {
+        if face.iter().any(|p| self.n.dot(*p - self.c).abs() > tol) {
+            return false;
+        }
+        let mid = face.iter().fold(V3::ZERO, |a, p| a + *p) / face.len() as f64;
+        let d = mid - self.c;
+        match &self.extent {
+            None => true,
+            Some(Extent::Quad(u, v)) => {
+                d.dot(*u).abs() <= u.length_squared() * (1.0 + 1e-9)
+                    && d.dot(*v).abs() <= v.length_squared() * (1.0 + 1e-9)
+            }
+            Some(Extent::Disk(r)) => (d - self.n * self.n.dot(d)).length() <= r * (1.0 + 1e-9),
+        }
+    }
+}
+
+/// The flat faces of a shape as point lists whose centroid is the face's centre: every
+/// triangle of a mesh and the caps of a ring when `solid` (light passes through it), and a
+/// plane, quad or disk itself.
+fn flat_faces(shape: &Shape, solid: bool) -> Box<dyn Iterator<Item = Vec<V3>> + '_> {
+    match shape {
+        Shape::Mesh(m) if solid => Box::new(
+            m.indices()
+                .iter()
+                .map(|t| t.iter().map(|&k| v3(m.positions()[k as usize])).collect()),
+        ),
+        Shape::Ring {
+            base,
+            axis,
+            inner_radius,
+            outer_radius,
+            height,
+        } if solid => {
+            let a = v3(*axis).normalize();
+            let (e1, e2) = crate::math::basis(a);
+            let (b, rm) = (v3(*base), 0.5 * (inner_radius + outer_radius));
+            Box::new([0.0, *height].into_iter().map(move |h| {
+                let c = b + a * h;
+                vec![c + e1 * rm, c - e1 * rm, c + e2 * rm, c - e2 * rm]
+            }))
+        }
+        Shape::Quad { center, u, v } => {
+            let (c, u, v) = (v3(*center), v3(*u), v3(*v));
+            Box::new(std::iter::once(vec![
+                c + u + v,
+                c + u - v,
+                c - u - v,
+                c - u + v,
+            ]))
+        }
+        Shape::Disk {
+            center,
+            normal,
+            radius,
+        } => {
+            let (c, n) = (v3(*center), v3(*normal).normalize());
+            let (e1, e2) = crate::math::basis(n);
+            Box::new(std::iter::once(vec![
+                c + e1 * *radius,
+                c - e1 * *radius,
+                c + e2 * *radius,
+                c - e2 * *radius,
+            ]))
+        }
+        Shape::Plane { point, normal } => {
+            let (c, n) = (v3(*point), v3(*normal).normalize());
+            let (e1, e2) = crate::math::basis(n);
+            Box::new(std::iter::once(vec![c, c + e1, c + e2]))
+        }
+        _ => Box::new(std::iter::empty()),
     }
 }

@@ -95,6 +95,8 @@ impl Shape {
     /// the base meets either first as rounding decides, and after the base its next hit is
     /// sought beyond the table, so part of the light through the bottom (and of a photon
     /// editor's back projection onto the table under the glass) is lost.
+    /// [`Scene::coincident_surfaces`](crate::Scene::coincident_surfaces) reports such faces
+    /// (`caustic render` prints them as warnings).
     pub fn tumbler(
         base: [f64; 3],
         radius: f64,

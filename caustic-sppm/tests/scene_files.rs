@@ -551,3 +551,54 @@ fn receivers_pass_through_specular_objects() {
             .is_none()
     );
 }
+
+/// Coinciding surfaces are reported: a glass standing exactly on the table (the shipped
+/// `glass` scene as it was), a mirror or a glass ring lying exactly on it; not an opaque
+/// copper ring standing on it, nor anything lifted off the table, nor the shipped scenes.
+#[test]
+fn coincident_surfaces_are_reported() {
+    for name in BUILTIN_SCENES {
+        let s = Scene::builtin(name).unwrap();
+        assert_eq!(s.coincident_surfaces(), Vec::<String>::new(), "{name}");
+    }
+    for f in ["ring", "sphere", "glass", "prism"] {
+        let s = Scene::from_file(format!("{DIR}/scenes/{f}.toml")).unwrap();
+        assert_eq!(s.coincident_surfaces(), Vec::<String>::new(), "{f}");
+    }
+    let glass = std::fs::read_to_string(format!("{DIR}/scenes/glass.toml")).unwrap();
+    let lifted = "base = [0.0, 0.0, 0.001]";
+    assert_eq!(glass.matches(lifted).count(), 1);
+    let on_table = parse(&glass.replace(lifted, "base = [0.0, 0.0, 0.0]")).unwrap();
+    let w = on_table.coincident_surfaces();
+    assert_eq!(w.len(), 1, "{w:?}");
+    for part in [
+        "object 1 (mesh \"tumbler\")",
+        "object 0 (quad \"table\")",
+        "0.001",
+    ] {
+        assert!(w[0].contains(part), "{part}: {}", w[0]);
+    }
+    let extra = |z: f64, what: &str| {
+        let obj = match what {
+            "mirror" => format!(
+                "[materials.mirror]\ntype = \"conductor\"\npreset = \"silver\"\n\n[[objects]]\n\
+                 type = \"disk\"\ncenter = [0.5, 0.5, {z}]\nnormal = [0.0, 0.0, 1.0]\n\
+                 radius = 0.3\nmaterial = \"mirror\""
+            ),
+            ring => format!(
+                "[materials.copper]\ntype = \"conductor\"\npreset = \"copper\"\n\n[[objects]]\n\
+                 type = \"ring\"\nbase = [0.5, 0.5, {z}]\naxis = [0.0, 0.0, 1.0]\n\
+                 inner_radius = 0.3\nouter_radius = 0.35\nheight = 0.2\nmaterial = \"{ring}\""
+            ),
+        };
+        parse(&format!("{BASE}\n{obj}"))
+            .unwrap()
+            .coincident_surfaces()
+            .len()
+    };
+    assert_eq!(extra(0.0, "mirror"), 1);
+    assert_eq!(extra(0.0, "glass"), 1);
+    assert_eq!(extra(0.0, "copper"), 0);
+    assert_eq!(extra(1e-3, "mirror"), 0);
+    assert_eq!(extra(1e-3, "glass"), 0);
+}

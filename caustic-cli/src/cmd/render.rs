@@ -80,7 +80,16 @@ pub struct DemoArgs {
     pub json: bool,
 }
 
+/// The scene, its coinciding surfaces warned about on stderr (one line each).
 fn load_scene(spec: &str) -> CliResult<Scene> {
+    let scene = read_scene(spec)?;
+    for w in scene.coincident_surfaces() {
+        eprintln!("caustic: warning: {spec}: {w}");
+    }
+    Ok(scene)
+}
+
+fn read_scene(spec: &str) -> CliResult<Scene> {
     match spec.strip_prefix("builtin:") {
         Some(name) => {
             Scene::builtin(name).map_err(|e| CliError::msg(format!("--scene {spec}: {e}")))
