@@ -524,10 +524,11 @@ fn flat_faces(shape: &Shape, solid: bool) -> Box<dyn Iterator<Item = Vec<V3>> + 
             let a = v3(*axis).normalize();
             let (e1, e2) = crate::math::basis(a);
             let (b, rm) = (v3(*base), 0.5 * (inner_radius + outer_radius));
-            Box::new([0.0, *height].into_iter().map(move |h| {
-                let c = b + a * h;
-                vec![c + e1 * rm, c - e1 * rm, c + e2 * rm, c - e2 * rm]
-            }))
+            Box::new(
+                [0.0, *height]
+                    .into_iter()
+                    .map(move |h| around(b + a * h, e1, e2, rm)),
+            )
         }
         Shape::Quad { center, u, v } => {
             let (c, u, v) = (v3(*center), v3(*u), v3(*v));
@@ -545,18 +546,19 @@ fn flat_faces(shape: &Shape, solid: bool) -> Box<dyn Iterator<Item = Vec<V3>> + 
         } => {
             let (c, n) = (v3(*center), v3(*normal).normalize());
             let (e1, e2) = crate::math::basis(n);
-            Box::new(std::iter::once(vec![
-                c + e1 * *radius,
-                c - e1 * *radius,
-                c + e2 * *radius,
-                c - e2 * *radius,
-            ]))
+            Box::new(std::iter::once(around(c, e1, e2, *radius)))
         }
         Shape::Plane { point, normal } => {
             let (c, n) = (v3(*point), v3(*normal).normalize());
             let (e1, e2) = crate::math::basis(n);
-            Box::new(std::iter::once(vec![c, c + e1, c + e2]))
+            Box::new(std::iter::once(around(c, e1, e2, 1.0)))
         }
         _ => Box::new(std::iter::empty()),
     }
+}
+
+/// Four points at distance `r` from `c` along ±e1 and ±e2 (in-plane unit vectors): a round
+/// or unbounded flat face, with `c` as its centroid.
+fn around(c: V3, e1: V3, e2: V3, r: f64) -> Vec<V3> {
+    vec![c + e1 * r, c - e1 * r, c + e2 * r, c - e2 * r]
 }
