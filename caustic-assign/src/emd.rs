@@ -16,9 +16,13 @@
 //!   new preorder is assembled from contiguous pieces of the old one, in O(subtree size).
 //! - Entering arcs come from block search pricing (Grigoriadis 1986; the rule LEMON and POT
 //!   use): scan blocks of about √(|A|·|B|) arcs, take the most negative reduced cost of the
-//!   first block that has one. Costs are recomputed from the coordinates during pricing (a
-//!   vectorized `sqrt`), which is faster than streaming an |A|×|B| matrix from memory and
-//!   needs none.
+//!   first block that has one. Costs are recomputed from the coordinates during pricing,
+//!   which is faster than streaming an |A|×|B| matrix from memory and needs none, and each
+//!   arc is first screened without a square root (`c < t` ⇔ `d² < t²` for t > 0, with a
+//!   slack that covers rounding): only chunks of eight arcs holding a possible winner pay
+//!   for `sqrt`, and the winner found is bit for bit the full scan's, so every pivot is the
+//!   same as without the screen (`caustic assign --method emd`, n = 2000 bench points:
+//!   57,234 pivots either way; pricing was bound by `sqrt` throughput).
 //! - Potentials are recomputed from the tree every 4096 pivots and before optimality is
 //!   declared, so accumulated rounding can neither hide an improving arc nor fake one. An
 //!   arc enters only if its reduced cost is below −10⁻¹² · D (D the bounding-box diagonal of
@@ -476,6 +480,9 @@ struct Simplex {
     kh: Vec<f64>,
     h: f64,
     tol: f64,
+    /// Slack of the pricing screen (see [`row_min_below`]): far above the rounding error of
+    /// any computed reduced cost, whose terms are all below `h`.
+    margin: f64,
     in_tree: Vec<bool>,
     /// Real nodes with a positive symbolic potential. While some but not all are, reduced
     /// costs need the symbolic term ("mixed" phase); afterwards it vanishes on real arcs.
@@ -485,7 +492,6 @@ struct Simplex {
     next_block: usize,
     pivots: usize,
     // scratch
-    scores: Vec<f64>,
     seg: Vec<usize>,
     pos: Vec<usize>,
     new_seg: Vec<usize>,
@@ -539,13 +545,13 @@ impl Simplex {
                 .collect(),
             h,
             tol: 1e-12 * diag,
+            margin: 1e-12 * h,
             in_tree: vec![false; m * n],
             n_pos: n,
             rows_per_block: 1,
             num_blocks: 1,
             next_block: 0,
             pivots: 0,
-            scores: vec![0.0; n],
             seg: Vec::new(),
             pos: vec![0; nodes],
             new_seg: Vec::new(),
@@ -646,24 +652,17 @@ impl Simplex {
             let mut best = -self.tol;
             let mut arg = (NONE, NONE);
             for i in r0..r1 {
+                // The row's best arc and its index, found without a square root on the arcs
+                // that cannot beat `best` (bit-identical to a full scan of the row).
+                let pi = self.pr[i];
                 let mix = if mixed { Some((self.kh[i], ks)) } else { None };
-                row_scores((self.ax[i], self.ay[i]), bx, by, rs, mix, &mut self.scores);
-                let v = slice_min(&self.scores) + self.pr[i];
-                if v < best {
-                    best = v;
-                    arg = (i, NONE);
-                }
-            }
-            if let (i, NONE) = arg
-                && i != NONE
-            {
-                // the winner's argmin, from the same expressions (found bit for bit)
-                let mix = if mixed { Some((self.kh[i], ks)) } else { None };
-                row_scores((self.ax[i], self.ay[i]), bx, by, rs, mix, &mut self.scores);
-                let mn = slice_min(&self.scores);
-                match self.scores.iter().position(|&v| v == mn) {
-                    Some(j) => arg = (i, j),
-                    None => return None,
+                let q = (self.ax[i], self.ay[i]);
+                if let Some((mn, j)) = row_min_below(q, bx, by, rs, mix, best - pi, self.margin) {
+                    let v = mn + pi;
+                    if v < best {
+                        best = v;
+                        arg = (i, j);
+                    }
                 }
             }
             if arg.0 != NONE {
@@ -863,43 +862,174 @@ impl Simplex {
     }
 }
 
-/// Reduced costs of row i without its r_i: `out[j] = c_ij − r_j [+ k_i − k_j]`, with costs
-/// from coordinates (an elementwise map, so it vectorizes, sqrt included).
+/// The smallest reduced cost less r_i of row i = (x, y), `s_j = ((c_ij − r_j) [+ (k_i − k_j)])`
+/// in this order of operations, and its first index, over the arcs that may have
+/// `s_j < bound` (`bound` = the reduced cost to beat minus r_i); `None` when none may.
+///
+/// Each lane is screened without a square root: `c_ij < r_j [− (k_i − k_j)] + bound` needs
+/// `u = r_j [− (k_i − k_j)] + bound + margin > 0` and `d² ≤ u²`, and `margin` exceeds every
+/// rounding error of both sides, so every arc with `s_j < bound` as computed passes. A chunk
+/// of lanes with one passing is evaluated in full; the true minimum, whenever it is below
+/// `bound`, lies in such a chunk, so the answer (value and first index) is the full scan's
+/// whenever the caller accepts it, and is never below the full scan's otherwise.
 #[inline]
-fn row_scores(
+fn row_min_below(
     (x, y): (f64, f64),
     bx: &[f64],
     by: &[f64],
     rs: &[f64],
     mixed: Option<(f64, &[f64])>,
-    out: &mut [f64],
-) {
-    for (((o, &u), &v), &r) in out.iter_mut().zip(bx).zip(by).zip(rs) {
-        let (dx, dy) = (x - u, y - v);
-        *o = (dx * dx + dy * dy).sqrt() - r;
-    }
-    if let Some((ki, ks)) = mixed {
-        for (o, &k) in out.iter_mut().zip(ks) {
-            *o += ki - k;
+    bound: f64,
+    margin: f64,
+) -> Option<(f64, usize)> {
+    const W: usize = 8;
+    let c = bound + margin;
+    let (mut mn, mut arg) = (f64::INFINITY, NONE);
+    let mut eval = |j0: usize, j1: usize| {
+        for j in j0..j1 {
+            let (dx, dy) = (x - bx[j], y - by[j]);
+            let mut s = (dx * dx + dy * dy).sqrt() - rs[j];
+            if let Some((ki, ks)) = mixed {
+                s += ki - ks[j];
+            }
+            if s < mn {
+                mn = s;
+                arg = j;
+            }
+        }
+    };
+    let n = bx.len();
+    let full = n - n % W;
+    for j0 in (0..full).step_by(W) {
+        let (cx, cy, cr) = (&bx[j0..j0 + W], &by[j0..j0 + W], &rs[j0..j0 + W]);
+        let mut pass = 0u32;
+        match mixed {
+            None => {
+                for l in 0..W {
+                    let (dx, dy) = (x - cx[l], y - cy[l]);
+                    let u = cr[l] + c;
+                    pass |= u32::from((u > 0.0) & (dx * dx + dy * dy <= u * u));
+                }
+            }
+            Some((ki, ks)) => {
+                let ck = &ks[j0..j0 + W];
+                for l in 0..W {
+                    let (dx, dy) = (x - cx[l], y - cy[l]);
+                    let u = cr[l] - (ki - ck[l]) + c;
+                    pass |= u32::from((u > 0.0) & (dx * dx + dy * dy <= u * u));
+                }
+            }
+        }
+        if pass != 0 {
+            eval(j0, j0 + W);
         }
     }
+    eval(full, n);
+    (arg != NONE).then_some((mn, arg))
 }
 
-/// Minimum of a slice (four lanes).
-#[inline]
-fn slice_min(s: &[f64]) -> f64 {
-    let mut acc = [f64::INFINITY; 4];
-    let mut it = s.chunks_exact(4);
-    for c in &mut it {
-        for l in 0..4 {
-            acc[l] = if c[l] < acc[l] { c[l] } else { acc[l] };
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Reduced costs of row i without its r_i, as pricing computed them before the screen: `out[j] = c_ij − r_j [+ k_i − k_j]`, with costs
+    /// from coordinates (an elementwise map, so it vectorizes, sqrt included).
+    #[inline]
+    fn row_scores(
+        (x, y): (f64, f64),
+        bx: &[f64],
+        by: &[f64],
+        rs: &[f64],
+        mixed: Option<(f64, &[f64])>,
+        out: &mut [f64],
+    ) {
+        for (((o, &u), &v), &r) in out.iter_mut().zip(bx).zip(by).zip(rs) {
+            let (dx, dy) = (x - u, y - v);
+            *o = (dx * dx + dy * dy).sqrt() - r;
+        }
+        if let Some((ki, ks)) = mixed {
+            for (o, &k) in out.iter_mut().zip(ks) {
+                *o += ki - k;
+            }
         }
     }
-    let mut mn = acc[0].min(acc[1]).min(acc[2].min(acc[3]));
-    for &v in it.remainder() {
-        if v < mn {
-            mn = v;
+
+    /// Minimum of a slice (four lanes).
+    #[inline]
+    fn slice_min(s: &[f64]) -> f64 {
+        let mut acc = [f64::INFINITY; 4];
+        let mut it = s.chunks_exact(4);
+        for c in &mut it {
+            for l in 0..4 {
+                acc[l] = if c[l] < acc[l] { c[l] } else { acc[l] };
+            }
+        }
+        let mut mn = acc[0].min(acc[1]).min(acc[2].min(acc[3]));
+        for &v in it.remainder() {
+            if v < mn {
+                mn = v;
+            }
+        }
+        mn
+    }
+
+    /// The full scan that pricing did before the screen: every reduced cost, its minimum
+    /// and the first index of it.
+    fn full_scan(
+        q: (f64, f64),
+        bx: &[f64],
+        by: &[f64],
+        rs: &[f64],
+        mixed: Option<(f64, &[f64])>,
+    ) -> (f64, usize) {
+        let mut out = vec![0.0; bx.len()];
+        row_scores(q, bx, by, rs, mixed, &mut out);
+        let mn = slice_min(&out);
+        (mn, out.iter().position(|&v| v == mn).unwrap())
+    }
+
+    proptest! {
+        /// Whenever the full scan's best arc would enter (its reduced cost is below the one
+        /// to beat), the screened scan returns exactly it; otherwise it never returns a
+        /// better-looking one. `best` is set at, just above and just below a lane's own
+        /// reduced cost, where a screen without slack drops it (the committed regression
+        /// case); half the cases carry the symbolic big-M terms (k ∈ {−1, 0, 1}).
+        #[test]
+        fn screened_row_minimum_is_the_full_scans(
+            q in (-1.0..1.0f64, -1.0..1.0f64),
+            pts in prop::collection::vec(
+                (-1.0..1.0f64, -1.0..1.0f64, -4.0..4.0f64, -1i32..=1),
+                1..70,
+            ),
+            pi in -4.0..4.0f64,
+            ki in -1i32..=1,
+            mixed in any::<bool>(),
+            lane in any::<prop::sample::Index>(),
+            nudge in prop::sample::select(vec![-1e-9, -1e-15, 0.0, 1e-16, 1e-15, 1e-9, 0.5]),
+        ) {
+            let bx: Vec<f64> = pts.iter().map(|p| p.0).collect();
+            let by: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            let rs: Vec<f64> = pts.iter().map(|p| p.2).collect();
+            // the solver's H and margin for this size (real terms well inside H / 4)
+            let h = 4.0 * (2.0 * pts.len() as f64 + 2.0) * (3.0 + 1.0);
+            let ks: Vec<f64> = pts.iter().map(|p| p.3 as f64 * h).collect();
+            let mix = mixed.then_some((ki as f64 * h, &ks[..]));
+            let k = lane.index(pts.len());
+            let (dx, dy) = (q.0 - bx[k], q.1 - by[k]);
+            let mut sk = (dx * dx + dy * dy).sqrt() - rs[k];
+            if let Some((ki, ks)) = mix {
+                sk += ki - ks[k];
+            }
+            let vk = sk + pi;
+            let best = vk + nudge * vk.abs().max(1.0);
+            let got = row_min_below(q, &bx, &by, &rs, mix, best - pi, 1e-12 * h);
+            let (mn, j) = full_scan(q, &bx, &by, &rs, mix);
+            if mn + pi < best {
+                prop_assert_eq!(got, Some((mn, j)));
+            } else if let Some((g, _)) = got {
+                prop_assert!(g + pi >= best);
+            }
         }
     }
-    mn
 }
