@@ -160,28 +160,25 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
         ..FcpStats::default()
     };
 
-    // Initial pass: every source position's K nearest target positions.
-    let first = tree.nearest_k_all::<NEAR_K>(&ip.xy);
+    // Initial pass: every source position's K nearest target positions, as its entry.
+    let e = tree.nearest_k_map::<NEAR_K, _>(&ip.xy, |p, (slots, d2s, _)| Entry {
+        key: exact_key(d2s[0]),
+        lazy: 0,
+        d2: d2s[0],
+        irep: ip.idx[ip.start[p] as usize],
+        bpos: slots[0],
+        stamp: tree.key(slots[0]),
+        left: NIL,
+        right: NIL,
+        near: slots,
+        dups: ip.start[p + 1] - ip.start[p] - 1,
+    });
     stats.queries += ni;
     stats.tree_queries += ni;
     let mut groups = Groups {
-        e: Vec::with_capacity(ni),
+        e,
         path: Vec::with_capacity(64),
     };
-    for (p, &(slots, d2s, _)) in first.iter().enumerate() {
-        groups.e.push(Entry {
-            key: exact_key(d2s[0]),
-            lazy: 0,
-            d2: d2s[0],
-            irep: irep(p, &i_cur),
-            bpos: slots[0],
-            stamp: tree.key(slots[0]),
-            left: NIL,
-            right: NIL,
-            near: slots,
-            dups: ip.start[p + 1] - ip.start[p] - 1,
-        });
-    }
     let mut root = vec![NIL; nb];
     for p in 0..ni as u32 {
         let g = groups.e[p as usize].bpos;
@@ -205,7 +202,6 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     // before it is dead, and everything after it, listed or not, is at least as far as the
     // next listed one. That answers many re-queries without
     // touching the tree; an uncertified live one still gives an upper bound.
-    drop(first);
     let mut scratch = Scratch::default();
     // (certified nearest, else the nearest live listed target) from the cache.
     let cached = |p: usize, ents: &mut [Entry], tree: &Tree| {

@@ -380,42 +380,43 @@ impl Tree {
     /// Nearest live point for every query, in parallel (each answer is a pure function of
     /// the tree and the query, so the result does not depend on the number of threads).
     pub fn nearest_all(&self, queries: &[Point]) -> Vec<Option<(u32, f64)>> {
-        self.nearest_k_all::<1>(queries)
-            .into_iter()
-            .map(|(s, d, c)| (c > 0).then_some((s[0], d[0])))
-            .collect()
+        self.nearest_k_map::<1, _>(queries, |_, (s, d, c)| (c > 0).then_some((s[0], d[0])))
     }
 
-    /// [`nearest_k`](Self::nearest_k) for every query, in parallel chunks. Within a chunk each
-    /// search starts at the leaf of the previous query's answer, which is cheap when
-    /// consecutive queries are close (callers pass them in Morton order); answers do not
-    /// depend on the hint, so they do not depend on the chunking or the thread count.
-    pub fn nearest_k_all<const K: usize>(
+    /// `f(k, nearest_k(queries[k]))` for every query, in parallel runs of at least
+    /// `PAR_MIN / 2` queries, collected straight into the returned vector (one allocation,
+    /// no per-run buffers). Within a run each search starts at the leaf of the previous
+    /// query's answer, which is cheap when consecutive queries are close (callers pass them
+    /// in Morton order); answers do not depend on the hint, so they depend on neither the
+    /// runs nor the thread count.
+    pub fn nearest_k_map<const K: usize, T: Send>(
         &self,
         queries: &[Point],
-    ) -> Vec<([u32; K], [f64; K], usize)> {
-        let chunk = |c: &[Point]| {
-            let mut hint = None;
-            let mut scratch = Scratch::default();
-            c.iter()
-                .map(|&q| {
-                    let r = match hint {
-                        Some(h) => self.nearest_k_from::<K>(q, h, &mut scratch),
-                        None => self.nearest_k::<K>(q, &mut scratch),
-                    };
-                    if r.2 > 0 {
-                        hint = Some(self.leaf(r.0[0]));
-                    }
-                    r
-                })
-                .collect::<Vec<_>>()
+        f: impl Fn(usize, ([u32; K], [f64; K], usize)) -> T + Sync,
+    ) -> Vec<T> {
+        let one = |(hint, scratch): &mut (Option<u32>, Scratch), k: usize, q: Point| {
+            let r = match *hint {
+                Some(h) => self.nearest_k_from::<K>(q, h, scratch),
+                None => self.nearest_k::<K>(q, scratch),
+            };
+            if r.2 > 0 {
+                *hint = Some(self.leaf(r.0[0]));
+            }
+            f(k, r)
         };
         if queries.len() < PAR_MIN {
-            chunk(queries)
+            let mut state = (None, Scratch::default());
+            queries
+                .iter()
+                .enumerate()
+                .map(|(k, &q)| one(&mut state, k, q))
+                .collect()
         } else {
             queries
-                .par_chunks(PAR_MIN / 2)
-                .flat_map_iter(chunk)
+                .par_iter()
+                .enumerate()
+                .with_min_len(PAR_MIN / 2)
+                .map_init(|| (None, Scratch::default()), |st, (k, &q)| one(st, k, q))
                 .collect()
         }
     }
