@@ -165,7 +165,7 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
         key: exact_key(d2s[0]),
         lazy: 0,
         d2: d2s[0],
-        irep: ip.idx[ip.start[p] as usize],
+        irep: irep(p, &i_cur),
         bpos: slots[0],
         stamp: tree.key(slots[0]),
         left: NIL,
