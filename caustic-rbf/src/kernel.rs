@@ -47,43 +47,65 @@ fn exponent_high<S: Simd>(simd: S, ix: S::u64s) -> S::u64s {
 /// it is meaningless.
 #[inline(always)]
 pub(crate) fn ln_simd<S: Simd>(simd: S, x: S::f64s) -> S::f64s {
+    ln_simd_n(simd, [x])[0]
+}
+
+/// [`ln_simd`] of `V` vectors, each step issued for all of them before the next: the
+/// logarithm is one long dependency chain (the division alone is ~13 cycles), and written
+/// vector by vector the compiler ran the vectors of a block one after the other, leaving the
+/// chain exposed. Lane-wise the operations are the same, so are the bits.
+#[inline(always)]
+fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] {
     let splat = |v: f64| simd.splat_f64s(v);
+    let each = |f: &dyn Fn(usize) -> S::f64s| -> [S::f64s; V] { std::array::from_fn(f) };
     // Shift the mantissa so that values ≥ √2 carry into the exponent: x = 2^k · m,
     // m ∈ [√2/2, √2).
-    let ix = simd.add_u64s(
-        simd.transmute_u64s_f64s(x),
-        simd.splat_u64s(0x3ff0_0000_0000_0000 - 0x3fe6_a09e_0000_0000),
-    );
+    let ix: [S::u64s; V] = std::array::from_fn(|v| {
+        simd.add_u64s(
+            simd.transmute_u64s_f64s(x[v]),
+            simd.splat_u64s(0x3ff0_0000_0000_0000 - 0x3fe6_a09e_0000_0000),
+        )
+    });
     // k without an int→float conversion: the bits 0x4330…|(e << 32) are the double
     // 2^52 + e·2^32, so k = that · 2⁻³² − (2^20 + 1023), exactly.
-    let e = simd.or_u64s(
-        exponent_high(simd, ix),
-        simd.splat_u64s(0x4330_0000_0000_0000),
-    );
-    let dk = simd.mul_add_f64s(
-        simd.transmute_f64s_u64s(e),
-        splat(1.0 / 4_294_967_296.0),
-        splat(-(1_048_576.0 + 1023.0)),
-    );
-    let m = simd.transmute_f64s_u64s(simd.add_u64s(
-        simd.and_u64s(ix, simd.splat_u64s(0x000f_ffff_ffff_ffff)),
-        simd.splat_u64s(0x3fe6_a09e_0000_0000),
-    ));
-    let f = simd.sub_f64s(m, splat(1.0));
-    // ln(1 + f) = 2 atanh(s) = 2s + s·R(s²), s = f / (2 + f), |s| ≤ 0.1716.
-    let s = simd.div_f64s(f, simd.add_f64s(splat(2.0), f));
-    let z = simd.mul_f64s(s, s);
-    let w = simd.mul_f64s(z, z);
+    let dk = each(&|v| {
+        let e = simd.or_u64s(
+            exponent_high(simd, ix[v]),
+            simd.splat_u64s(0x4330_0000_0000_0000),
+        );
+        simd.mul_add_f64s(
+            simd.transmute_f64s_u64s(e),
+            splat(1.0 / 4_294_967_296.0),
+            splat(-(1_048_576.0 + 1023.0)),
+        )
+    });
+    let m = each(&|v| {
+        simd.transmute_f64s_u64s(simd.add_u64s(
+            simd.and_u64s(ix[v], simd.splat_u64s(0x000f_ffff_ffff_ffff)),
+            simd.splat_u64s(0x3fe6_a09e_0000_0000),
+        ))
+    });
+    // ln(1 + f) = 2 atanh(s) = 2s + s·R(s²), s = f / (2 + f), |s| ≤ 0.1716, f = m − 1.
+    // Both are exact (Sterbenz) or one rounding of the same value: 2 + f is m + 1 bit for
+    // bit, and computing it from m takes one addition off the chain.
+    let s = each(&|v| {
+        simd.div_f64s(
+            simd.sub_f64s(m[v], splat(1.0)),
+            simd.add_f64s(m[v], splat(1.0)),
+        )
+    });
+    let z = each(&|v| simd.mul_f64s(s[v], s[v]));
+    let w = each(&|v| simd.mul_f64s(z[v], z[v]));
     // R = LG1 z + … + LG7 z⁷, Estrin-style to shorten the dependency chain.
-    let p12 = simd.mul_add_f64s(z, splat(LG2), splat(LG1));
-    let p34 = simd.mul_add_f64s(z, splat(LG4), splat(LG3));
-    let p56 = simd.mul_add_f64s(z, splat(LG6), splat(LG5));
-    let q = simd.mul_add_f64s(w, splat(LG7), p56);
-    let q = simd.mul_add_f64s(w, q, p34);
-    let r = simd.mul_f64s(z, simd.mul_add_f64s(w, q, p12));
-    let ln_m = simd.mul_add_f64s(s, r, simd.add_f64s(s, s));
+    let p12 = each(&|v| simd.mul_add_f64s(z[v], splat(LG2), splat(LG1)));
+    let p34 = each(&|v| simd.mul_add_f64s(z[v], splat(LG4), splat(LG3)));
+    let p56 = each(&|v| simd.mul_add_f64s(z[v], splat(LG6), splat(LG5)));
+    let q = each(&|v| simd.mul_add_f64s(w[v], splat(LG7), p56[v]));
+    let q = each(&|v| simd.mul_add_f64s(w[v], q[v], p34[v]));
+    let r = each(&|v| simd.mul_f64s(z[v], simd.mul_add_f64s(w[v], q[v], p12[v])));
+    let ln_m = each(&|v| simd.mul_add_f64s(s[v], r[v], simd.add_f64s(s[v], s[v])));
     // With a fused k·ln 2 the hi/lo split of ln 2 is not needed for ≤ 2 ulp.
-    simd.mul_add_f64s(dk, splat(std::f64::consts::LN_2), ln_m)
+    each(&|v| simd.mul_add_f64s(dk[v], splat(std::f64::consts::LN_2), ln_m[v]))
 }
 
 /// r² · ln(r²), lane-wise, from r² ≥ 0. No mask is needed at r = 0: [`ln_simd`] is finite
@@ -174,11 +196,14 @@ impl WithSimd for EvalChunk<'_> {
             let mut ay = [splat(0.0); VECTORS];
             for i in 0..n {
                 let (cxi, cyi, wxi, wyi) = (splat(cx[i]), splat(cy[i]), splat(wx[i]), splat(wy[i]));
-                for v in 0..VECTORS {
+                let r2: [S::f64s; VECTORS] = std::array::from_fn(|v| {
                     let dx = simd.sub_f64s(px[v], cxi);
                     let dy = simd.sub_f64s(py[v], cyi);
-                    let r2 = simd.mul_add_f64s(dx, dx, simd.mul_f64s(dy, dy));
-                    let k = r2_ln_r2_simd(simd, r2);
+                    simd.mul_add_f64s(dx, dx, simd.mul_f64s(dy, dy))
+                });
+                let ln = ln_simd_n(simd, r2);
+                for v in 0..VECTORS {
+                    let k = simd.mul_f64s(r2[v], ln[v]);
                     ax[v] = simd.mul_add_f64s(wxi, k, ax[v]);
                     ay[v] = simd.mul_add_f64s(wyi, k, ay[v]);
                 }
