@@ -86,8 +86,8 @@ fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] 
         ))
     });
     // ln(1 + f) = 2 atanh(s) = 2s + s·R(s²), s = f / (2 + f), |s| ≤ 0.1716, f = m − 1.
-    // Both are exact (Sterbenz) or one rounding of the same value: 2 + f is m + 1 bit for
-    // bit, and computing it from m takes one addition off the chain.
+    // f is exact (Sterbenz), so 2 + f and m + 1 round the same real number: the same bits,
+    // with one addition fewer on the chain.
     let s = each(&|v| {
         simd.div_f64s(
             simd.sub_f64s(m[v], splat(1.0)),
