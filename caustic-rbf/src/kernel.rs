@@ -57,7 +57,6 @@ pub(crate) fn ln_simd<S: Simd>(simd: S, x: S::f64s) -> S::f64s {
 #[inline(always)]
 fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] {
     let splat = |v: f64| simd.splat_f64s(v);
-    let each = |f: &dyn Fn(usize) -> S::f64s| -> [S::f64s; V] { std::array::from_fn(f) };
     // Shift the mantissa so that values ≥ √2 carry into the exponent: x = 2^k · m,
     // m ∈ [√2/2, √2).
     let ix: [S::u64s; V] = std::array::from_fn(|v| {
@@ -68,7 +67,7 @@ fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] 
     });
     // k without an int→float conversion: the bits 0x4330…|(e << 32) are the double
     // 2^52 + e·2^32, so k = that · 2⁻³² − (2^20 + 1023), exactly.
-    let dk = each(&|v| {
+    let dk = each::<_, V>(|v| {
         let e = simd.or_u64s(
             exponent_high(simd, ix[v]),
             simd.splat_u64s(0x4330_0000_0000_0000),
@@ -79,7 +78,7 @@ fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] 
             splat(-(1_048_576.0 + 1023.0)),
         )
     });
-    let m = each(&|v| {
+    let m = each::<_, V>(|v| {
         simd.transmute_f64s_u64s(simd.add_u64s(
             simd.and_u64s(ix[v], simd.splat_u64s(0x000f_ffff_ffff_ffff)),
             simd.splat_u64s(0x3fe6_a09e_0000_0000),
@@ -88,24 +87,31 @@ fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] 
     // ln(1 + f) = 2 atanh(s) = 2s + s·R(s²), s = f / (2 + f), |s| ≤ 0.1716, f = m − 1.
     // f is exact (Sterbenz), so 2 + f and m + 1 round the same real number: the same bits,
     // with one addition fewer on the chain.
-    let s = each(&|v| {
+    let s = each::<_, V>(|v| {
         simd.div_f64s(
             simd.sub_f64s(m[v], splat(1.0)),
             simd.add_f64s(m[v], splat(1.0)),
         )
     });
-    let z = each(&|v| simd.mul_f64s(s[v], s[v]));
-    let w = each(&|v| simd.mul_f64s(z[v], z[v]));
+    let z = each::<_, V>(|v| simd.mul_f64s(s[v], s[v]));
+    let w = each::<_, V>(|v| simd.mul_f64s(z[v], z[v]));
     // R = LG1 z + … + LG7 z⁷, Estrin-style to shorten the dependency chain.
-    let p12 = each(&|v| simd.mul_add_f64s(z[v], splat(LG2), splat(LG1)));
-    let p34 = each(&|v| simd.mul_add_f64s(z[v], splat(LG4), splat(LG3)));
-    let p56 = each(&|v| simd.mul_add_f64s(z[v], splat(LG6), splat(LG5)));
-    let q = each(&|v| simd.mul_add_f64s(w[v], splat(LG7), p56[v]));
-    let q = each(&|v| simd.mul_add_f64s(w[v], q[v], p34[v]));
-    let r = each(&|v| simd.mul_f64s(z[v], simd.mul_add_f64s(w[v], q[v], p12[v])));
-    let ln_m = each(&|v| simd.mul_add_f64s(s[v], r[v], simd.add_f64s(s[v], s[v])));
+    let p12 = each::<_, V>(|v| simd.mul_add_f64s(z[v], splat(LG2), splat(LG1)));
+    let p34 = each::<_, V>(|v| simd.mul_add_f64s(z[v], splat(LG4), splat(LG3)));
+    let p56 = each::<_, V>(|v| simd.mul_add_f64s(z[v], splat(LG6), splat(LG5)));
+    let q = each::<_, V>(|v| simd.mul_add_f64s(w[v], splat(LG7), p56[v]));
+    let q = each::<_, V>(|v| simd.mul_add_f64s(w[v], q[v], p34[v]));
+    let r = each::<_, V>(|v| simd.mul_f64s(z[v], simd.mul_add_f64s(w[v], q[v], p12[v])));
+    let ln_m = each::<_, V>(|v| simd.mul_add_f64s(s[v], r[v], simd.add_f64s(s[v], s[v])));
     // With a fused k·ln 2 the hi/lo split of ln 2 is not needed for ≤ 2 ulp.
-    each(&|v| simd.mul_add_f64s(dk[v], splat(std::f64::consts::LN_2), ln_m[v]))
+    each::<_, V>(|v| simd.mul_add_f64s(dk[v], splat(std::f64::consts::LN_2), ln_m[v]))
+}
+
+/// `[f(0), …, f(V − 1)]`, inlined (a `dyn Fn` here was not always devirtualized: the kernel
+/// matrix fill ran 5× slower).
+#[inline(always)]
+fn each<T, const V: usize>(f: impl FnMut(usize) -> T) -> [T; V] {
+    std::array::from_fn(f)
 }
 
 /// r² · ln(r²), lane-wise, from r² ≥ 0. No mask is needed at r = 0: [`ln_simd`] is finite
