@@ -89,7 +89,8 @@ pub struct BuildInfo {
 ///    uniform scale) then maps the bounding box of the source and the aligned target's
 ///    support into [−1, 1]² (paper §4: so that β is comparable across data sets). The
 ///    alignment is computed from key frame 0 and kept for all key frames.
-/// 2. for `ours`: draws the random subsets Ā (n distinct source positions) and B̄ (n target
+/// 2. for `ours`: draws the random subsets Ā (n distinct source positions, or all of them
+///    when the source has fewer; [`BuildInfo::subset`] reports the n used) and B̄ (n target
 ///    samples), assigns them with [`caustic_assign::Greedy`] (β), and fits the thin-plate
 ///    spline y: Ā ↦ B̄_σ̄ ([`caustic_rbf::ThinPlateSpline`]), all in the normalized frame.
 ///

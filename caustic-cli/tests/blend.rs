@@ -95,6 +95,40 @@ fn blends_points_into_a_drawn_letter() {
     assert!(d.join("frames/animation.gif").exists());
 }
 
+#[test]
+fn a_subset_larger_than_the_source_is_all_of_it_and_says_so() {
+    let d = tempdir("blend", "subset");
+    // 40 photons on 20 distinct positions: --subset 100 uses all 20.
+    let c: Vec<[f64; 2]> = c_shape(20).into_iter().flat_map(|p| [p, p]).collect();
+    write_points(&d.join("c.npy"), &c, None);
+    let t = caustic(
+        &[
+            "target", "--shape", "ring", "--size", "64x64", "--out", "r.png",
+        ],
+        &d,
+    );
+    assert!(t.status.success());
+    let args = [
+        "blend", "--source", "c.npy", "--target", "r.png", "--size", "32x32", "--frames", "2",
+        "--out", "frames", "--json",
+    ];
+    let out = caustic(&[&args[..], &["--subset", "100"]].concat(), &d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["subset"], 20);
+    assert!(
+        err.contains("--subset 100 is more than the source's 20 distinct positions"),
+        "{err}"
+    );
+    // no note when the subset fits
+    std::fs::remove_dir_all(d.join("frames")).unwrap();
+    let out = caustic(&[&args[..], &["--subset", "12"]].concat(), &d);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["subset"], 12);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("note:"));
+}
+
 fn fails(d: &Path, args: &[&str], names: &str) {
     let out = caustic(args, d);
     let err = String::from_utf8_lossy(&out.stderr);

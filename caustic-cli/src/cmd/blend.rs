@@ -236,6 +236,12 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
     seq.write(&args.out)
         .map_err(|e| CliError::file(&args.out, e.to_string()))?;
     let seconds_write = t_write.elapsed().as_secs_f64();
+    if seq.build.subset != 0 && seq.build.subset < args.subset {
+        eprintln!(
+            "note: --subset {} is more than the source's {} distinct positions: the subset is all of them",
+            args.subset, seq.build.subset
+        );
+    }
     for m in &seq.metrics {
         eprintln!(
             "t = {:.3}: kNN preservation {:.3}, tearing {:.3}, mean path {:.4}",
