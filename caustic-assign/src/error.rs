@@ -37,7 +37,7 @@ pub enum AssignError {
         target_len: usize,
     },
     /// A coordinate is NaN or infinite.
-    #[error("{side} point {index} has a non-finite coordinate ({x}, {y})")]
+    #[error("{side} point {index} has a non-finite coordinate ({x:?}, {y:?})")]
     NonFinite {
         /// Which set.
         side: Side,

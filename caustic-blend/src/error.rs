@@ -47,7 +47,7 @@ pub enum BlendError {
         name: &'static str,
     },
     /// A coordinate is NaN or infinite.
-    #[error("{what} {index} has a non-finite position ({x}, {y})")]
+    #[error("{what} {index} has a non-finite position ({x:?}, {y:?})")]
     NonFinite {
         /// Which input.
         what: What,

@@ -653,6 +653,16 @@ fn tps_bad_inputs_are_one_line_and_write_nothing() {
         "x.npy",
         "conic.npy: all centers lie on one conic",
     );
+    // a huge extent is named in a few digits, not three hundred
+    let mut huge = c.clone();
+    huge[3] = [2e300, 0.5];
+    write_points(&d.join("huge.npy"), &huge);
+    tps(
+        "huge.npy",
+        "v.npy",
+        "x.npy",
+        "huge.npy: the centers span 2.000e300, too large",
+    );
     // flags and outputs
     let flagged = |s: &str, names: &str| {
         fails(
@@ -771,6 +781,19 @@ fn refine_bad_inputs_are_one_line_and_write_nothing() {
         refine(bad, "b.npy", "farthest-closest", bad);
         refine("i.npy", bad, "bidirectional", bad);
     }
+    // the coordinate is printed as 1e200, not as 201 digits
+    refine(
+        "far.npy",
+        "b.npy",
+        "farthest-closest",
+        "far.npy: point 2 = (",
+    );
+    refine(
+        "far.npy",
+        "b.npy",
+        "farthest-closest",
+        ", 1e200) has a coordinate of magnitude above 1e150",
+    );
     for method in ["farthest-closest", "random", "inverse-cdf"] {
         // names both files, the `--to` one first
         refine(

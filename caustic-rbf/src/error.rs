@@ -46,7 +46,7 @@ pub enum RbfError {
     #[error("{0} centers: a thin-plate spline with a quadratic part needs at least 6")]
     TooFewCenters(usize),
     /// A coordinate is NaN or infinite.
-    #[error("{input} {index} is not finite: ({x}, {y})")]
+    #[error("{input} {index} is not finite: ({x:?}, {y:?})")]
     NonFinite {
         /// Which input.
         input: Input,
@@ -64,7 +64,7 @@ pub enum RbfError {
     #[error("rank tolerance {0} must lie in [0, 1)")]
     BadTolerance(f64),
     /// Two centers coincide (an interpolating spline cannot take two values at one point).
-    #[error("centers {first} and {second} coincide at ({}, {})", point[0], point[1])]
+    #[error("centers {first} and {second} coincide at ({:?}, {:?})", point[0], point[1])]
     DuplicateCenters {
         /// The smaller index.
         first: usize,
@@ -93,7 +93,7 @@ pub enum RbfError {
         conic: [f64; 6],
     },
     /// The centers span a range whose squared distances overflow f64.
-    #[error("the centers span {0}, too large for squared distances in f64")]
+    #[error("the centers span {0:.3e}, too large for squared distances in f64")]
     Extent(f64),
     /// The linear system is numerically singular (nearly coincident centers, or centers
     /// within rounding of a conic): reciprocal condition estimate below machine epsilon.

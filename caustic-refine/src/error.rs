@@ -39,7 +39,7 @@ pub enum RefineError {
         to_len: usize,
     },
     /// A coordinate is NaN or infinite.
-    #[error("{side} point {index} has a non-finite coordinate ({x}, {y})")]
+    #[error("{side} point {index} has a non-finite coordinate ({x:?}, {y:?})")]
     NonFinite {
         /// Which set.
         side: Side,
@@ -52,7 +52,7 @@ pub enum RefineError {
     },
     /// A coordinate is finite but larger in magnitude than [`MAX_COORDINATE`].
     #[error(
-        "{side} point {index} has a coordinate of magnitude above 1e150 ({x}, {y}): squared distances would overflow"
+        "{side} point {index} has a coordinate of magnitude above 1e150 ({x:?}, {y:?}): squared distances would overflow"
     )]
     OutOfRange {
         /// Which set.

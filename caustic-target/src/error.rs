@@ -90,7 +90,7 @@ pub enum TargetError {
         len: usize,
     },
     /// A pixel is NaN or infinite.
-    #[error("{}pixel ({x}, {y}) is {value}: luminance must be finite", at(.path))]
+    #[error("{}pixel ({x}, {y}) is {value:?}: luminance must be finite", at(.path))]
     NonFinite {
         /// The file, when there is one.
         path: Option<PathBuf>,
@@ -102,7 +102,7 @@ pub enum TargetError {
         value: f64,
     },
     /// A pixel is negative.
-    #[error("{}pixel ({x}, {y}) is {value}: luminance must be non-negative", at(.path))]
+    #[error("{}pixel ({x}, {y}) is {value:?}: luminance must be non-negative", at(.path))]
     Negative {
         /// The file, when there is one.
         path: Option<PathBuf>,
@@ -205,7 +205,7 @@ pub enum TargetError {
         found_height: usize,
     },
     /// A point passed to `invert` lies where the density is zero or outside the image.
-    #[error("point ({x}, {y}) lies outside the distribution's support")]
+    #[error("point ({x:?}, {y:?}) lies outside the distribution's support")]
     OutsideSupport {
         /// x coordinate.
         x: f64,
@@ -216,7 +216,7 @@ pub enum TargetError {
     #[error("the {0} point set is empty")]
     EmptyPoints(Side),
     /// A point coordinate is NaN or infinite.
-    #[error("{side} point {index} has a non-finite coordinate ({x}, {y})")]
+    #[error("{side} point {index} has a non-finite coordinate ({x:?}, {y:?})")]
     NonFinitePoint {
         /// Which set.
         side: Side,

@@ -73,7 +73,7 @@ fn explain(e: RefineError, from: &Path, to: &Path) -> CliError {
         RefineError::OutOfRange { side, index, x, y } => CliError::file(
             file(side),
             format!(
-                "point {index} = ({x}, {y}) has a coordinate of magnitude above 1e150 (squared distances would overflow)"
+                "point {index} = ({x:?}, {y:?}) has a coordinate of magnitude above 1e150 (squared distances would overflow)"
             ),
         ),
         RefineError::TooLarge { side, len, max } => CliError::file(
