@@ -76,7 +76,7 @@ pub enum ProjectError {
         scale: f64,
     },
     /// A parameter or a constructor argument is out of its domain.
-    #[error("invalid {name} = {value}: {reason}")]
+    #[error("invalid {name} = {value:?}: {reason}")]
     InvalidParameter {
         /// The parameter's name.
         name: &'static str,
