@@ -59,7 +59,7 @@ fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] 
     let splat = |v: f64| simd.splat_f64s(v);
     // Shift the mantissa so that values ≥ √2 carry into the exponent: x = 2^k · m,
     // m ∈ [√2/2, √2).
-    let ix: [S::u64s; V] = std::array::from_fn(|v| {
+    let ix = each::<_, V>(|v| {
         simd.add_u64s(
             simd.transmute_u64s_f64s(x[v]),
             simd.splat_u64s(0x3ff0_0000_0000_0000 - 0x3fe6_a09e_0000_0000),
