@@ -181,8 +181,10 @@
 //! radiance = 5.0
 //! ```
 //!
-//! Lights are not geometry: camera rays do not see them. `caustic-sppm/scenes/` holds the
-//! built-in scenes as files (`ring.toml`, `sphere.toml`, `glass.toml`) and a mesh scene.
+//! Emission (intensity, irradiance, radiance) is a number or an RGB triple, each channel in
+//! [0, 10³⁰] ([`MAX_EMISSION`]). Lights are not geometry: camera rays do not see them.
+//! `caustic-sppm/scenes/` holds the built-in scenes as files (`ring.toml`, `sphere.toml`,
+//! `glass.toml`) and a mesh scene.
 //!
 //! ## Outputs
 //!
@@ -207,7 +209,7 @@ mod shape;
 mod toml_scene;
 
 pub use error::{FieldError, SppmError};
-pub use light::{Beam, Camera, Light};
+pub use light::{Beam, Camera, Light, MAX_EMISSION};
 pub use material::{
     ALUMINIUM, COPPER, GOLD, Material, SILVER, fresnel_conductor, fresnel_dielectric,
 };

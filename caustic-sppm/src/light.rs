@@ -14,6 +14,10 @@ pub struct Beam {
     pub radius: f64,
 }
 
+/// Largest accepted intensity, irradiance or radiance per channel: far above any physical
+/// light in any unit, far below where fluxes and estimates would overflow f64.
+pub const MAX_EMISSION: f64 = 1e30;
+
 /// A light source. Lights are not part of the geometry (rays pass through them).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Light {
@@ -257,7 +261,7 @@ impl Light {
         }
     }
 
-    /// Checks the fields.
+    /// Checks the fields (emission per channel in [0, [`MAX_EMISSION`]]).
     pub fn validate(&self) -> Result<(), FieldError> {
         fn finite(name: &'static str, p: &[f64; 3]) -> Result<(), FieldError> {
             if p.iter().all(|c| c.is_finite()) {
@@ -275,10 +279,14 @@ impl Light {
             }
         }
         fn color(name: &'static str, c: &[f64; 3]) -> Result<(), FieldError> {
-            if c.iter().all(|v| v.is_finite() && *v >= 0.0) {
-                Ok(())
-            } else {
+            if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
                 Err(FieldError::new(name, "must be >= 0 per channel"))
+            } else if c.iter().any(|v| *v > MAX_EMISSION) {
+                // Photon fluxes and radiance estimates multiply it by areas and divide it by
+                // squared radii: near f64's range they overflow and the image goes black.
+                Err(FieldError::new(name, "must be at most 1e30 per channel"))
+            } else {
+                Ok(())
             }
         }
         match self {

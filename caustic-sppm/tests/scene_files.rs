@@ -182,6 +182,11 @@ fn every_malformed_field_names_file_line_and_field() {
             "light 0 (point): intensity must be >= 0",
         ),
         (
+            "intensity = 5.0",
+            "intensity = 1e308",
+            "light 0 (point): intensity must be at most 1e30",
+        ),
+        (
             "type = \"point\"",
             "type = \"laser\"",
             "type \"laser\" is unknown",
