@@ -303,6 +303,12 @@ fn parse_root(ctx: &Ctx<'_>, root: &Spanned<DeValue<'_>>) -> R<Scene> {
                     "background must be >= 0 per channel",
                 ));
             }
+            if b.iter().any(|v| *v > crate::MAX_EMISSION) {
+                return Err(r.fail(
+                    &r.key_span("background"),
+                    "background must be at most 1e30 per channel",
+                ));
+            }
             background = b;
         }
         if let Err(SppmError::BadOption { name, reason }) = options.validate() {

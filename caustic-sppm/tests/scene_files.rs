@@ -127,6 +127,11 @@ fn every_malformed_field_names_file_line_and_field() {
             "height must be an integer, not float",
         ),
         (
+            "height = 48",
+            "height = 48\nbackground = 1e40",
+            "render: background must be at most 1e30 per channel",
+        ),
+        (
             "albedo = 0.8",
             "albedo = 1.5",
             "material \"table\": albedo must be in [0, 1]",
