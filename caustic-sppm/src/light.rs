@@ -18,6 +18,23 @@ pub struct Beam {
 /// light in any unit, far below where fluxes and estimates would overflow f64.
 pub const MAX_EMISSION: f64 = 1e30;
 
+/// Checks an emitted RGB value (a light's intensity, irradiance or radiance, the scene's
+/// background): each channel finite and in [0, [`MAX_EMISSION`]].
+pub(crate) fn check_emission(name: &'static str, c: &[f64; 3]) -> Result<(), FieldError> {
+    if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
+        Err(FieldError::new(name, "must be >= 0 per channel"))
+    } else if c.iter().any(|v| *v > MAX_EMISSION) {
+        // Photon fluxes and radiance estimates multiply it by areas and divide it by squared
+        // radii: near f64's range they overflow and the image goes black.
+        Err(FieldError::new(
+            name,
+            format!("must be at most {MAX_EMISSION:e} per channel"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// A light source. Lights are not part of the geometry (rays pass through them).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Light {
@@ -278,24 +295,13 @@ impl Light {
                 Err(FieldError::new(name, "must be a non-zero vector"))
             }
         }
-        fn color(name: &'static str, c: &[f64; 3]) -> Result<(), FieldError> {
-            if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
-                Err(FieldError::new(name, "must be >= 0 per channel"))
-            } else if c.iter().any(|v| *v > MAX_EMISSION) {
-                // Photon fluxes and radiance estimates multiply it by areas and divide it by
-                // squared radii: near f64's range they overflow and the image goes black.
-                Err(FieldError::new(name, "must be at most 1e30 per channel"))
-            } else {
-                Ok(())
-            }
-        }
         match self {
             Light::Point {
                 position,
                 intensity,
             } => {
                 finite("position", position)?;
-                color("intensity", intensity)
+                check_emission("intensity", intensity)
             }
             Light::Spot {
                 position,
@@ -312,7 +318,7 @@ impl Light {
                 if !(falloff_deg.is_finite() && *falloff_deg >= 0.0 && falloff_deg <= cone_deg) {
                     return Err(FieldError::new("falloff", "must be in [0, cone] degrees"));
                 }
-                color("intensity", intensity)
+                check_emission("intensity", intensity)
             }
             Light::Directional {
                 direction,
@@ -320,7 +326,7 @@ impl Light {
                 beam,
             } => {
                 dir("direction", direction)?;
-                color("irradiance", irradiance)?;
+                check_emission("irradiance", irradiance)?;
                 if let Some(b) = beam {
                     finite("beam_center", &b.center)?;
                     if !(b.radius.is_finite() && b.radius > 0.0) {
@@ -341,7 +347,7 @@ impl Light {
                 if v3(*u).cross(v3(*v)).length() <= 1e-12 * v3(*u).length() * v3(*v).length() {
                     return Err(FieldError::new("v", "must not be parallel to u"));
                 }
-                color("radiance", radiance)
+                check_emission("radiance", radiance)
             }
         }
     }

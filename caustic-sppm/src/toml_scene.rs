@@ -2,7 +2,7 @@
 //! every error names the file, the line and the field.
 
 use crate::error::{FieldError, SppmError};
-use crate::light::{Beam, Camera, Light};
+use crate::light::{Beam, Camera, Light, check_emission};
 use crate::material::{ALUMINIUM, COPPER, GOLD, Material, SILVER};
 use crate::math::{V3, v3};
 use crate::mesh::TriangleMesh;
@@ -297,18 +297,7 @@ fn parse_root(ctx: &Ctx<'_>, root: &Spanned<DeValue<'_>>) -> R<Scene> {
             options.alpha = a;
         }
         if let Some(b) = r.opt_color("background")? {
-            if !b.iter().all(|v| v.is_finite() && *v >= 0.0) {
-                return Err(r.fail(
-                    &r.key_span("background"),
-                    "background must be >= 0 per channel",
-                ));
-            }
-            if b.iter().any(|v| *v > crate::MAX_EMISSION) {
-                return Err(r.fail(
-                    &r.key_span("background"),
-                    "background must be at most 1e30 per channel",
-                ));
-            }
+            check_emission("background", &b).map_err(|e| r.field_error(e))?;
             background = b;
         }
         if let Err(SppmError::BadOption { name, reason }) = options.validate() {
