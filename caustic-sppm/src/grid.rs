@@ -15,9 +15,13 @@ pub(crate) struct PhotonGrid {
     /// Bucket b holds `items[start[b]..start[b + 1]]`.
     start: Vec<u32>,
     items: Vec<Item>,
-    /// Positions are stored in f32 relative to this point.
+    /// Positions are stored in f32, relative to this point and in cell units (so that
+    /// neither they nor the squared radius, 1, leave f32's range at any scene scale).
     origin: V3,
-    r: f64,
+    /// Fluxes are stored in f32 multiplied by `1 / flux_unit`, a power of two near the
+    /// largest flux: an exact rescaling, so that tiny or huge fluxes neither underflow nor
+    /// overflow f32.
+    flux_unit: f64,
 }
 
 #[derive(Clone, Copy)]
@@ -79,11 +83,16 @@ impl PhotonGrid {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
-        let origin = if n > 0 {
-            (0.5 * (lo + hi)).floor()
+        let origin = if n > 0 { 0.5 * (lo + hi) } else { V3::ZERO };
+        let fmax = photons
+            .iter()
+            .fold(0.0f64, |m, (_, _, f)| m.max(f.max_element()));
+        let flux_unit = if fmax > 0.0 && fmax.is_finite() {
+            2f64.powi(fmax.log2().floor() as i32)
         } else {
-            V3::ZERO
+            1.0
         };
+        let to_unit = 1.0 / flux_unit;
         let (c0, c1) = ((lo * inv_cell).floor(), (hi * inv_cell).floor());
         let extent = c1 - c0 + V3::ONE;
         let dense_cells = extent.x * extent.y * extent.z;
@@ -125,7 +134,8 @@ impl PhotonGrid {
         ];
         for (i, &(p, nn, f)) in photons.iter().enumerate() {
             let k = keys[i] as usize;
-            let q = p - origin;
+            let q = (p - origin) * inv_cell;
+            let f = f * to_unit;
             items[fill[k] as usize] = Item {
                 p: [q.x as f32, q.y as f32, q.z as f32],
                 n: [nn.x as f32, nn.y as f32, nn.z as f32],
@@ -139,7 +149,7 @@ impl PhotonGrid {
             start,
             items,
             origin,
-            r,
+            flux_unit,
         }
     }
 
@@ -156,9 +166,9 @@ impl PhotonGrid {
         let mut seen = [usize::MAX; 27];
         let mut nseen = 0;
         let mut sum = [0f32; 3];
-        let q = x - self.origin;
+        let q = (x - self.origin) * self.inv_cell;
         let qf = [q.x as f32, q.y as f32, q.z as f32];
-        let r2 = (self.r * self.r) as f32;
+        let r2 = 1f32;
         let nf = [n.x as f32, n.y as f32, n.z as f32];
         let ncos = NORMAL_COS as f32;
         for (dz, szv) in sz.iter().enumerate() {
@@ -200,7 +210,7 @@ impl PhotonGrid {
                 }
             }
         }
-        V3::new(sum[0] as f64, sum[1] as f64, sum[2] as f64)
+        V3::new(sum[0] as f64, sum[1] as f64, sum[2] as f64) * self.flux_unit
     }
 }
 

@@ -183,6 +183,10 @@
 //!
 //! Emission (intensity, irradiance, radiance) is a number or an RGB triple, each channel in
 //! [0, 10³⁰] ([`MAX_EMISSION`]). Lights are not geometry: camera rays do not see them.
+//! Geometry (positions, vertices, vectors, radii, heights) has coordinates of magnitude at
+//! most 10³⁰ ([`MAX_COORDINATE`]); positive lengths and the lengths of vectors are at least
+//! 10⁻³⁰ ([`MIN_LENGTH`]). Within that range a scene scaled by any factor renders the same
+//! image (its lights' emission scaled to match).
 //! `caustic-sppm/scenes/` holds the built-in scenes as files (`ring.toml`, `sphere.toml`,
 //! `glass.toml`) and a mesh scene.
 //!
@@ -193,6 +197,7 @@
 //! Reinhard on luminance (`L/(1+L)`, hue kept), clamp, the sRGB transfer curve.
 
 mod bvh;
+mod check;
 mod error;
 mod grid;
 mod light;
@@ -208,8 +213,9 @@ mod scene;
 mod shape;
 mod toml_scene;
 
+pub use check::{MAX_COORDINATE, MAX_EMISSION, MIN_LENGTH};
 pub use error::{FieldError, SppmError};
-pub use light::{Beam, Camera, Light, MAX_EMISSION};
+pub use light::{Beam, Camera, Light};
 pub use material::{
     ALUMINIUM, COPPER, GOLD, Material, SILVER, fresnel_conductor, fresnel_dielectric,
 };

@@ -14,27 +14,6 @@ pub struct Beam {
     pub radius: f64,
 }
 
-/// Largest accepted intensity, irradiance or radiance per channel: far above any physical
-/// light in any unit, far below where fluxes and estimates would overflow f64.
-pub const MAX_EMISSION: f64 = 1e30;
-
-/// Checks an emitted RGB value (a light's intensity, irradiance or radiance, the scene's
-/// background): each channel finite and in [0, [`MAX_EMISSION`]].
-pub(crate) fn check_emission(name: &'static str, c: &[f64; 3]) -> Result<(), FieldError> {
-    if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
-        Err(FieldError::new(name, "must be >= 0 per channel"))
-    } else if c.iter().any(|v| *v > MAX_EMISSION) {
-        // Photon fluxes and radiance estimates multiply it by areas and divide it by squared
-        // radii: near f64's range they overflow and the image goes black.
-        Err(FieldError::new(
-            name,
-            format!("must be at most {MAX_EMISSION:e} per channel"),
-        ))
-    } else {
-        Ok(())
-    }
-}
-
 /// A light source. Lights are not part of the geometry (rays pass through them).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Light {
@@ -278,30 +257,17 @@ impl Light {
         }
     }
 
-    /// Checks the fields (emission per channel in [0, [`MAX_EMISSION`]]).
+    /// Checks the fields: emission per channel in [0, [`crate::MAX_EMISSION`]], positions and
+    /// vectors as for shapes ([`crate::MAX_COORDINATE`], [`crate::MIN_LENGTH`]).
     pub fn validate(&self) -> Result<(), FieldError> {
-        fn finite(name: &'static str, p: &[f64; 3]) -> Result<(), FieldError> {
-            if p.iter().all(|c| c.is_finite()) {
-                Ok(())
-            } else {
-                Err(FieldError::new(name, "must be finite"))
-            }
-        }
-        fn dir(name: &'static str, p: &[f64; 3]) -> Result<(), FieldError> {
-            finite(name, p)?;
-            if v3(*p).length() > 0.0 {
-                Ok(())
-            } else {
-                Err(FieldError::new(name, "must be a non-zero vector"))
-            }
-        }
+        use crate::check::{emission, length, position as point, vector};
         match self {
             Light::Point {
                 position,
                 intensity,
             } => {
-                finite("position", position)?;
-                check_emission("intensity", intensity)
+                point("position", position)?;
+                emission("intensity", intensity)
             }
             Light::Spot {
                 position,
@@ -310,28 +276,26 @@ impl Light {
                 falloff_deg,
                 intensity,
             } => {
-                finite("position", position)?;
-                dir("direction", direction)?;
+                point("position", position)?;
+                vector("direction", direction)?;
                 if !(cone_deg.is_finite() && *cone_deg > 0.0 && *cone_deg <= 90.0) {
                     return Err(FieldError::new("cone", "must be in (0, 90] degrees"));
                 }
                 if !(falloff_deg.is_finite() && *falloff_deg >= 0.0 && falloff_deg <= cone_deg) {
                     return Err(FieldError::new("falloff", "must be in [0, cone] degrees"));
                 }
-                check_emission("intensity", intensity)
+                emission("intensity", intensity)
             }
             Light::Directional {
                 direction,
                 irradiance,
                 beam,
             } => {
-                dir("direction", direction)?;
-                check_emission("irradiance", irradiance)?;
+                vector("direction", direction)?;
+                emission("irradiance", irradiance)?;
                 if let Some(b) = beam {
-                    finite("beam_center", &b.center)?;
-                    if !(b.radius.is_finite() && b.radius > 0.0) {
-                        return Err(FieldError::new("beam_radius", "must be > 0"));
-                    }
+                    point("beam_center", &b.center)?;
+                    length("beam_radius", b.radius)?;
                 }
                 Ok(())
             }
@@ -341,13 +305,13 @@ impl Light {
                 v,
                 radiance,
             } => {
-                finite("center", center)?;
-                dir("u", u)?;
-                dir("v", v)?;
+                point("center", center)?;
+                vector("u", u)?;
+                vector("v", v)?;
                 if v3(*u).cross(v3(*v)).length() <= 1e-12 * v3(*u).length() * v3(*v).length() {
                     return Err(FieldError::new("v", "must not be parallel to u"));
                 }
-                check_emission("radiance", radiance)
+                emission("radiance", radiance)
             }
         }
     }
@@ -604,22 +568,24 @@ pub struct Camera {
 impl Camera {
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), FieldError> {
-        for (n, p) in [
-            ("position", &self.position),
-            ("look_at", &self.look_at),
-            ("up", &self.up),
-        ] {
-            if !p.iter().all(|c| c.is_finite()) {
-                return Err(FieldError::new(n, "must be finite"));
-            }
+        use crate::check::{MIN_LENGTH, position, vector};
+        position("position", &self.position)?;
+        position("look_at", &self.look_at)?;
+        if self.up.iter().all(|c| *c == 0.0) {
+            return Err(FieldError::new(
+                "up",
+                "must not be zero or parallel to the view direction",
+            ));
         }
+        vector("up", &self.up)?;
         let f = v3(self.look_at) - v3(self.position);
-        if f.length() == 0.0 {
-            return Err(FieldError::new("look_at", "must differ from position"));
+        if f.length() < MIN_LENGTH {
+            return Err(FieldError::new(
+                "look_at",
+                format!("must differ from position (by at least {MIN_LENGTH:e})"),
+            ));
         }
-        if f.normalize().cross(v3(self.up)).length() < 1e-9 * v3(self.up).length().max(1e-300)
-            || v3(self.up).length() == 0.0
-        {
+        if f.normalize().cross(v3(self.up).normalize()).length() < 1e-9 {
             return Err(FieldError::new(
                 "up",
                 "must not be zero or parallel to the view direction",

@@ -2,6 +2,7 @@
 //! revolution (the tumbler glass).
 
 use crate::bvh::Bvh;
+use crate::check::MAX_COORDINATE;
 use crate::error::{FieldError, SppmError};
 use crate::math::{Aabb, V3, v3};
 use std::path::Path;
@@ -44,22 +45,28 @@ impl TriangleMesh {
         if indices.is_empty() {
             return Err(FieldError::new("faces", "must not be empty"));
         }
-        if let Some((i, _)) = positions
-            .iter()
-            .enumerate()
-            .find(|(_, p)| p.iter().any(|c| !c.is_finite()))
-        {
-            return Err(FieldError::new(
-                "vertices",
-                format!("vertex {i} has a non-finite coordinate"),
-            ));
+        // The field names the kind of element and the message starts with its index, so
+        // that the error reads "vertex 2 has …".
+        for (i, p) in positions.iter().enumerate() {
+            if p.iter().any(|c| !c.is_finite()) {
+                return Err(FieldError::new(
+                    "vertex",
+                    format!("{i} has a non-finite coordinate"),
+                ));
+            }
+            if p.iter().any(|c| c.abs() > MAX_COORDINATE) {
+                return Err(FieldError::new(
+                    "vertex",
+                    format!("{i} has a coordinate of magnitude above {MAX_COORDINATE:e}"),
+                ));
+            }
         }
         for (f, t) in indices.iter().enumerate() {
             if let Some(&bad) = t.iter().find(|&&i| i as usize >= positions.len()) {
                 return Err(FieldError::new(
-                    "faces",
+                    "face",
                     format!(
-                        "face {f} refers to vertex {bad}, but there are {} vertices",
+                        "{f} refers to vertex {bad}, but there are {} vertices",
                         positions.len()
                     ),
                 ));
@@ -79,8 +86,8 @@ impl TriangleMesh {
                     let l = v.length();
                     if !(l.is_finite() && l > 0.0) {
                         return Err(FieldError::new(
-                            "normals",
-                            format!("normal {i} is zero or not finite"),
+                            "normal",
+                            format!("{i} is zero or not finite"),
                         ));
                     }
                     out.push((v / l).to_array());
@@ -219,6 +226,15 @@ impl TriangleMesh {
             .extension()
             .and_then(|e| e.to_str())
             .map(|e| e.to_ascii_lowercase());
+        let known = matches!(ext.as_deref(), Some("obj" | "ply"));
+        // (tobj reports a missing file as "open file failed" and nothing more)
+        if let (true, Err(e)) = (known, std::fs::File::open(path)) {
+            return Err(SppmError::Mesh {
+                file: path.to_path_buf(),
+                line: None,
+                message: format!("cannot be opened: {e}"),
+            });
+        }
         match ext.as_deref() {
             Some("obj") => load_obj(path),
             Some("ply") => crate::ply::load_ply(path),
@@ -249,6 +265,15 @@ impl TriangleMesh {
             return Err(FieldError::new(
                 "profile",
                 format!("point {i} must be finite with r >= 0"),
+            ));
+        }
+        if let Some(i) = profile
+            .iter()
+            .position(|p| p.iter().any(|c| c.abs() > MAX_COORDINATE))
+        {
+            return Err(FieldError::new(
+                "profile",
+                format!("point {i} must have coordinates of magnitude at most {MAX_COORDINATE:e}"),
             ));
         }
         // 2D outward normal of each profile segment: the walk's right-hand side
@@ -411,14 +436,34 @@ mod tests {
             "faces"
         );
         let e = TriangleMesh::new(vec![[0.0; 3]; 3], vec![[0, 1, 3]], None).unwrap_err();
-        assert!(e.message.contains("vertex 3"), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "face 0 refers to vertex 3, but there are 3 vertices"
+        );
         let e = TriangleMesh::new(
             vec![[0.0, 0.0, f64::NAN], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
             vec![[0, 1, 2]],
             None,
         )
         .unwrap_err();
-        assert_eq!(e.field, "vertices");
+        assert_eq!(e.to_string(), "vertex 0 has a non-finite coordinate");
+        let e = TriangleMesh::new(
+            vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, -2e30, 0.0]],
+            vec![[0, 1, 2]],
+            None,
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "vertex 2 has a coordinate of magnitude above 1e30"
+        );
+        let e = TriangleMesh::new(
+            vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            vec![[0, 1, 2]],
+            Some(vec![[0.0, 0.0, 1.0], [0.0; 3], [0.0, 0.0, 1.0]]),
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "normal 1 is zero or not finite");
         let e = TriangleMesh::new(vec![[0.0; 3]; 3], vec![[0, 1, 2]], Some(vec![[0.0; 3]; 2]))
             .unwrap_err();
         assert_eq!(e.field, "normals");

@@ -128,7 +128,9 @@ impl Scene {
             aim: (!spec.is_empty()).then(|| sphere(spec)),
             scene,
         };
-        let eps = 1e-7 * scene.1.max(1e-3);
+        // Relative to the scene's size alone, so that a scene scaled by any factor renders
+        // the same (an absolute floor here once hid every caustic of a scene 10⁻¹⁷ across).
+        let eps = if scene.1 > 0.0 { 1e-7 * scene.1 } else { 1e-10 };
         Ok(Scene {
             camera,
             objects,

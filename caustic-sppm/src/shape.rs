@@ -111,10 +111,9 @@ impl Shape {
             ("wall", wall),
             ("bottom", bottom),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(FieldError::new(name, "must be > 0"));
-            }
+            crate::check::length(name, v)?;
         }
+        crate::check::position("base", &base)?;
         if wall >= radius {
             return Err(FieldError::new("wall", "must be < radius"));
         }
@@ -149,43 +148,23 @@ impl Shape {
         Ok(Shape::Mesh(Arc::new(moved)))
     }
 
-    /// Checks the fields (finite, positive radii, non-degenerate directions).
+    /// Checks the fields: finite, within the ranges of [`crate::MAX_COORDINATE`] and
+    /// [`crate::MIN_LENGTH`], positive radii, non-degenerate directions.
     pub fn validate(&self) -> Result<(), FieldError> {
-        fn finite(name: &'static str, p: [f64; 3]) -> Result<(), FieldError> {
-            if p.iter().all(|c| c.is_finite()) {
-                Ok(())
-            } else {
-                Err(FieldError::new(name, "must be finite"))
-            }
-        }
-        fn dir(name: &'static str, p: [f64; 3]) -> Result<(), FieldError> {
-            finite(name, p)?;
-            if v3(p).length() > 0.0 {
-                Ok(())
-            } else {
-                Err(FieldError::new(name, "must be a non-zero vector"))
-            }
-        }
-        fn pos(name: &'static str, v: f64) -> Result<(), FieldError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(FieldError::new(name, "must be > 0"))
-            }
-        }
+        use crate::check::{length, position, vector};
         match self {
             Shape::Sphere { center, radius } => {
-                finite("center", *center)?;
-                pos("radius", *radius)
+                position("center", center)?;
+                length("radius", *radius)
             }
             Shape::Plane { point, normal } => {
-                finite("point", *point)?;
-                dir("normal", *normal)
+                position("point", point)?;
+                vector("normal", normal)
             }
             Shape::Quad { center, u, v } => {
-                finite("center", *center)?;
-                dir("u", *u)?;
-                dir("v", *v)?;
+                position("center", center)?;
+                vector("u", u)?;
+                vector("v", v)?;
                 let (u, v) = (v3(*u), v3(*v));
                 if u.cross(v).length() <= 1e-12 * u.length() * v.length() {
                     return Err(FieldError::new("v", "must not be parallel to u"));
@@ -197,9 +176,9 @@ impl Shape {
                 normal,
                 radius,
             } => {
-                finite("center", *center)?;
-                dir("normal", *normal)?;
-                pos("radius", *radius)
+                position("center", center)?;
+                vector("normal", normal)?;
+                length("radius", *radius)
             }
             Shape::Cylinder {
                 base,
@@ -207,10 +186,10 @@ impl Shape {
                 radius,
                 height,
             } => {
-                finite("base", *base)?;
-                dir("axis", *axis)?;
-                pos("radius", *radius)?;
-                pos("height", *height)
+                position("base", base)?;
+                vector("axis", axis)?;
+                length("radius", *radius)?;
+                length("height", *height)
             }
             Shape::Ring {
                 base,
@@ -219,14 +198,14 @@ impl Shape {
                 outer_radius,
                 height,
             } => {
-                finite("base", *base)?;
-                dir("axis", *axis)?;
-                pos("inner_radius", *inner_radius)?;
-                pos("outer_radius", *outer_radius)?;
+                position("base", base)?;
+                vector("axis", axis)?;
+                length("inner_radius", *inner_radius)?;
+                length("outer_radius", *outer_radius)?;
                 if outer_radius <= inner_radius {
                     return Err(FieldError::new("outer_radius", "must be > inner_radius"));
                 }
-                pos("height", *height)
+                length("height", *height)
             }
             Shape::Mesh(_) => Ok(()),
         }

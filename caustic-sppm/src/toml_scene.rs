@@ -1,8 +1,9 @@
 //! The TOML scene format (documented in the crate docs): parsed with span information so
 //! every error names the file, the line and the field.
 
+use crate::check;
 use crate::error::{FieldError, SppmError};
-use crate::light::{Beam, Camera, Light, check_emission};
+use crate::light::{Beam, Camera, Light};
 use crate::material::{ALUMINIUM, COPPER, GOLD, Material, SILVER};
 use crate::math::{V3, v3};
 use crate::mesh::TriangleMesh;
@@ -297,7 +298,7 @@ fn parse_root(ctx: &Ctx<'_>, root: &Spanned<DeValue<'_>>) -> R<Scene> {
             options.alpha = a;
         }
         if let Some(b) = r.opt_color("background")? {
-            check_emission("background", &b).map_err(|e| r.field_error(e))?;
+            check::emission("background", &b).map_err(|e| r.field_error(e))?;
             background = b;
         }
         if let Err(SppmError::BadOption { name, reason }) = options.validate() {
@@ -477,6 +478,7 @@ fn parse_shape(f: &mut Fields<'_, '_, '_>, kind: &str) -> R<Shape> {
         }
         "revolution" => {
             let base = f.opt_vec3("base")?.unwrap_or([0.0; 3]);
+            check::position("base", &base).map_err(|e| f.field_error(e))?;
             let seg = f.opt_usize("segments")?.unwrap_or(96);
             let (pv, _) = f.entry("profile").ok_or_else(|| f.missing("profile"))?;
             let bad = || f.fail(&pv.span(), "profile must be an array of [r, z] pairs");
@@ -515,8 +517,25 @@ fn parse_shape(f: &mut Fields<'_, '_, '_>, kind: &str) -> R<Shape> {
             if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
                 return Err(f.fail(&f.key_span("scale"), "scale must be finite and non-zero"));
             }
+            if scale
+                .iter()
+                .any(|s| !(check::MIN_LENGTH..=check::MAX_COORDINATE).contains(&s.abs()))
+            {
+                return Err(f.fail(
+                    &f.key_span("scale"),
+                    format!(
+                        "scale must have magnitudes in [{:e}, {:e}]",
+                        check::MIN_LENGTH,
+                        check::MAX_COORDINATE
+                    ),
+                ));
+            }
             let rot = f.opt_vec3("rotate")?.unwrap_or([0.0; 3]);
+            if !rot.iter().all(|a| a.is_finite()) {
+                return Err(f.fail(&f.key_span("rotate"), "rotate must be finite"));
+            }
             let tr = f.opt_vec3("translate")?.unwrap_or([0.0; 3]);
+            check::position("translate", &tr).map_err(|e| f.field_error(e))?;
             let path: PathBuf = f.ctx.base.join(&file);
             let mesh = TriangleMesh::load(&path).map_err(|e| {
                 let msg = match e {
@@ -555,7 +574,12 @@ fn parse_shape(f: &mut Fields<'_, '_, '_>, kind: &str) -> R<Shape> {
             // normals transform by the inverse transpose: divide by the scale
             let m = mesh
                 .transformed(move |p| rotate(p * s) + t, move |n| rotate(n / s))
-                .map_err(|e| f.fail(&fspan, format!("file \"{file}\": {e}")))?;
+                .map_err(|e| {
+                    f.fail(
+                        &fspan,
+                        format!("file \"{file}\": after scale, rotate and translate, {e}"),
+                    )
+                })?;
             Shape::Mesh(Arc::new(m))
         }
         _ => {

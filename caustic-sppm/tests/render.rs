@@ -325,3 +325,49 @@ fn progressive_renderer_radius_schedule() {
         Err(SppmError::BadOption { name: "width", .. })
     ));
 }
+
+/// A scene scaled by 2^k (its geometry; its point lights' intensity by 2^(2k), so that the
+/// irradiance stays the same) renders bitwise the same image, from 10⁻²⁷ to 10¹³ across:
+/// nothing in the renderer depends on the absolute scale. (An absolute floor on the ray
+/// offset hid every caustic of a scene 10⁻¹⁷ across, and f32 photon positions, radii and
+/// fluxes under- or overflowed at the ends of this range.)
+#[test]
+fn a_scaled_scene_renders_the_same_image() {
+    let scene_at = |k: i32| {
+        let s = 2f64.powi(k);
+        let p = |v: [f64; 3]| format!("[{:?}, {:?}, {:?}]", v[0] * s, v[1] * s, v[2] * s);
+        let i = |v: [f64; 3]| {
+            let s2 = s * s;
+            format!("[{:?}, {:?}, {:?}]", v[0] * s2, v[1] * s2, v[2] * s2)
+        };
+        let text = format!(
+            "[camera]\nposition = {}\nlook_at = {}\nfov = 40.0\n\
+             [materials.table]\ntype = \"diffuse\"\nalbedo = 0.8\n\
+             [materials.glass]\ntype = \"dielectric\"\nior = 1.5\n\
+             [[objects]]\ntype = \"quad\"\ncenter = {}\nu = {}\nv = {}\nmaterial = \"table\"\n\
+             [[objects]]\ntype = \"sphere\"\ncenter = {}\nradius = {:?}\nmaterial = \"glass\"\n\
+             [[lights]]\ntype = \"point\"\nposition = {}\nintensity = {}\n\
+             [[lights]]\ntype = \"point\"\nposition = {}\nintensity = {}\n",
+            p([0.0, -3.2, 2.4]),
+            p([0.0, 0.0, 0.25]),
+            p([0.0; 3]),
+            p([3.0, 0.0, 0.0]),
+            p([0.0, 3.0, 0.0]),
+            p([0.0, 0.0, 0.5]),
+            0.5 * s,
+            p([-1.3, -0.4, 2.2]),
+            i([6.0, 4.5, 3.0]),
+            p([1.4, 0.3, 2.4]),
+            i([3.0, 4.5, 7.0]),
+        );
+        Scene::from_toml_str(&text, "scaled.toml", std::path::Path::new(".")).unwrap()
+    };
+    let opts = small();
+    let unit = run(&scene_at(0), &opts, &mut NoEdit);
+    let lit = unit[0].pixels.iter().filter(|p| p[0] > 0.0).count();
+    assert!(lit > unit[0].pixels.len() / 2, "{lit}");
+    for k in [-90, -60, 30, 43] {
+        let scaled = run(&scene_at(k), &opts, &mut NoEdit);
+        assert!(scaled == unit, "scaled by 2^{k}");
+    }
+}

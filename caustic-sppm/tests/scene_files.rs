@@ -166,6 +166,42 @@ fn every_malformed_field_names_file_line_and_field() {
             "v = [4.0, 0.0, 0.0]",
             "object 0 (quad): v must not be parallel to u",
         ),
+        // geometry outside [1e-30, 1e30] (a sphere of radius 1e200 once vanished silently)
+        (
+            "radius = 0.5",
+            "radius = 1e200",
+            "object 1 (sphere): radius must be at most 1e30",
+        ),
+        (
+            "radius = 0.5",
+            "radius = 1e-40",
+            "object 1 (sphere): radius must be at least 1e-30",
+        ),
+        (
+            "center = [0.0, 0.0, 0.5]",
+            "center = [0.0, 0.0, 1e200]",
+            "object 1 (sphere): center must have coordinates of magnitude at most 1e30",
+        ),
+        (
+            "v = [0.0, 2.0, 0.0]",
+            "v = [0.0, 2e-31, 0.0]",
+            "object 0 (quad): v must have a length of at least 1e-30",
+        ),
+        (
+            "u = [2.0, 0.0, 0.0]",
+            "u = [3e200, 0.0, 0.0]",
+            "object 0 (quad): u must have coordinates of magnitude at most 1e30",
+        ),
+        (
+            "look_at = [0.0, 0.0, 0.0]",
+            "look_at = [0.0, 0.0, -3e40]",
+            "look_at must have coordinates of magnitude at most 1e30",
+        ),
+        (
+            "position = [1.0, 1.0, 3.0]",
+            "position = [1.0, 1e31, 3.0]",
+            "light 0 (point): position must have coordinates of magnitude at most 1e30",
+        ),
         (
             "type = \"sphere\"",
             "type = \"torus\"",
@@ -253,7 +289,7 @@ fn malformed_objects_and_lights_appended() {
         ),
         (
             "[[objects]]\ntype = \"mesh\"\nfile = \"meshes/missing.obj\"\nmaterial = \"glass\"",
-            "file \"meshes/missing.obj\"",
+            "file \"meshes/missing.obj\": cannot be opened: No such file or directory",
         ),
         (
             "[[objects]]\ntype = \"mesh\"\nfile = \"meshes/prism.obj\"\nscale = 0.0\nmaterial = \"glass\"",
@@ -262,6 +298,22 @@ fn malformed_objects_and_lights_appended() {
         (
             "[[objects]]\ntype = \"mesh\"\nfile = \"meshes/prism.stl\"\nmaterial = \"glass\"",
             "unknown mesh format",
+        ),
+        (
+            "[[objects]]\ntype = \"mesh\"\nfile = \"scenes/meshes/prism.obj\"\nscale = 1e40\nmaterial = \"glass\"",
+            "object 2 (mesh): scale must have magnitudes in [1e-30, 1e30]",
+        ),
+        (
+            "[[objects]]\ntype = \"mesh\"\nfile = \"scenes/meshes/prism.obj\"\ntranslate = [nan, 0.0, 0.0]\nmaterial = \"glass\"",
+            "object 2 (mesh): translate must be finite",
+        ),
+        (
+            "[[objects]]\ntype = \"mesh\"\nfile = \"scenes/meshes/prism.obj\"\nscale = 1e30\ntranslate = [1e30, 0.0, 0.0]\nmaterial = \"glass\"",
+            "after scale, rotate and translate, vertex 2 has a coordinate of magnitude above 1e30",
+        ),
+        (
+            "[[objects]]\ntype = \"revolution\"\nbase = [0.0, 0.0, 1e31]\nprofile = [[0.0, 0.0], [0.3, 1.0]]\nmaterial = \"glass\"",
+            "object 2 (revolution): base must have coordinates of magnitude at most 1e30",
         ),
         (
             "[materials.m]\ntype = \"conductor\"\npreset = \"brass\"",
@@ -294,6 +346,10 @@ fn malformed_objects_and_lights_appended() {
         (
             "[[lights]]\ntype = \"directional\"\ndirection = [0.0, 0.0, 0.0]\nirradiance = 1.0",
             "light 1 (directional): direction must be a non-zero vector",
+        ),
+        (
+            "[[lights]]\ntype = \"directional\"\ndirection = [0.0, 0.0, -1.0]\nirradiance = 1.0\nbeam_center = [0.0, 0.0, 1.0]\nbeam_radius = 1e-35",
+            "light 1 (directional): beam_radius must be at least 1e-30",
         ),
         (
             "[[lights]]\ntype = \"quad\"\ncenter = [0.0, 0.0, 2.0]\nu = [1.0, 0.0, 0.0]\nv = [2.0, 0.0, 0.0]\nradiance = 1.0",
