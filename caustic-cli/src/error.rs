@@ -46,3 +46,30 @@ impl std::error::Error for CliError {}
 
 /// Shorthand for command results.
 pub type CliResult<T> = Result<T, CliError>;
+
+/// A number for a message: plain (`0.25`, `1200`) when that is short, else in exponent form
+/// (`1e300`, `2.5e-12`), so that no message spells out hundreds of digits.
+pub fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn numbers_stay_short() {
+        assert_eq!(num(0.25), "0.25");
+        assert_eq!(num(-1200.0), "-1200");
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(1e300), "1e300");
+        assert_eq!(num(-2.5e-12), "-2.5e-12");
+        assert_eq!(num(f64::NAN), "NaN");
+        assert_eq!(num(f64::NEG_INFINITY), "-inf");
+        assert!(num(std::f64::consts::PI * 1e14).len() < 20);
+    }
+}
