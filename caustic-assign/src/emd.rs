@@ -147,6 +147,7 @@ impl Assigner for Emd {
         let start = std::time::Instant::now();
         crate::validate_pair(source, target)?;
         self.params.validate()?;
+        crate::error::check_dense("emd", source.len(), target.len())?;
         let m = source.len();
         let geo = Geometry::new(source, target);
         let (perm, iterations) = self.permutation(&geo)?;
@@ -178,9 +179,11 @@ impl Assigner for Emd {
 impl Transport for Emd {
     /// Exact optimal plan; `iterations` counts simplex pivots (or LAP augmentations).
     ///
-    /// Errors: an empty set, non-finite coordinates, a weight count that differs from the
+    /// Errors: an empty set, non-finite coordinates or coordinates above
+    /// [`MAX_COORDINATE`](crate::MAX_COORDINATE), a weight count that differs from the
     /// point count, a negative or non-finite weight, a zero total, totals that differ by more
-    /// than 10⁻¹² relative.
+    /// than 10⁻¹² relative, and |A|·|B| above [`MAX_DENSE_POINTS`](crate::MAX_DENSE_POINTS)²
+    /// ([`AssignError::TooLarge`]).
     fn transport(
         &self,
         source: &[Point],
@@ -190,6 +193,7 @@ impl Transport for Emd {
     ) -> Result<TransportPlan, AssignError> {
         let start = std::time::Instant::now();
         validate_weights(source, source_weights, target, target_weights)?;
+        crate::error::check_dense("emd", source.len(), target.len())?;
         let uniform = source.len() == target.len()
             && source_weights.iter().all(|&w| w == source_weights[0])
             && target_weights.iter().all(|&w| w == target_weights[0]);
@@ -239,8 +243,9 @@ pub(crate) const BALANCE_TOL: f64 = 1e-12;
 
 /// Validate a weighted transport problem.
 ///
-/// In this order: both point sets non-empty and finite ([`AssignError::Empty`],
-/// [`AssignError::NonFinite`]); one weight per point ([`AssignError::WeightCount`]); every
+/// In this order: both point sets non-empty, finite and within
+/// [`MAX_COORDINATE`](crate::MAX_COORDINATE) ([`AssignError::Empty`],
+/// [`AssignError::NonFinite`], [`AssignError::OutOfRange`]); one weight per point ([`AssignError::WeightCount`]); every
 /// weight finite and ≥ 0 ([`AssignError::BadWeight`] with its index); a positive total per
 /// side ([`AssignError::BadWeight`] with `index` = the number of points and `value` = the
 /// total); totals equal to 10⁻¹² relative ([`AssignError::UnbalancedMass`]).

@@ -7,6 +7,7 @@
 //! L(σ) = Σ_i ‖a_i − b_σ(i)‖
 //! ```
 
+use crate::error::MAX_COORDINATE;
 use crate::{AssignError, Point, Side};
 
 /// Which matrix norm measures structure distortion S.
@@ -155,25 +156,27 @@ pub fn cross_distance(a: &[Point], b: &[Point]) -> Vec<f64> {
     c
 }
 
-/// Reject empty sets and non-finite coordinates.
+/// Reject empty sets, non-finite coordinates ([`AssignError::NonFinite`]) and coordinates of
+/// magnitude above [`MAX_COORDINATE`] ([`AssignError::OutOfRange`]), whose squared
+/// distances could overflow.
 pub fn validate_points(points: &[Point], side: Side) -> Result<(), AssignError> {
     if points.is_empty() {
         return Err(AssignError::Empty(side));
     }
     for (index, p) in points.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite()) {
-            return Err(AssignError::NonFinite {
-                side,
-                index,
-                x: p[0],
-                y: p[1],
-            });
+        let (x, y) = (p[0], p[1]);
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(AssignError::NonFinite { side, index, x, y });
+        }
+        if x.abs() > MAX_COORDINATE || y.abs() > MAX_COORDINATE {
+            return Err(AssignError::OutOfRange { side, index, x, y });
         }
     }
     Ok(())
 }
 
-/// Validate two sets for a bijection: both non-empty, finite, equal in size.
+/// Validate two sets for a bijection: both non-empty, finite, within [`MAX_COORDINATE`],
+/// equal in size.
 pub fn validate_pair(a: &[Point], b: &[Point]) -> Result<(), AssignError> {
     validate_points(a, Side::Source)?;
     validate_points(b, Side::Target)?;
@@ -348,6 +351,7 @@ impl SwapEnergy {
         validate_pair(a, b)?;
         params.validate()?;
         validate_perm(perm, a.len())?;
+        crate::error::check_dense("the swap evaluator", a.len(), b.len())?;
         Ok(Self::from_matrices(
             distance_matrix(a),
             distance_matrix(b),

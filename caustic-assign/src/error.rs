@@ -20,6 +20,17 @@ impl std::fmt::Display for Side {
     }
 }
 
+/// Largest accepted coordinate magnitude: beyond it a squared distance can overflow to ∞
+/// (and ∞ − ∞ = NaN in the energy), as in `caustic_refine::MAX_COORDINATE`.
+pub const MAX_COORDINATE: f64 = 1e150;
+
+/// Largest point count of the dense methods (`greedy`, `paper-greedy`, `lap`, `emd`,
+/// `sinkhorn`): they hold m×m (or |A|×|B|) matrices, and one m×m `f64` matrix at this size
+/// takes 2.1 GB (`greedy` keeps four of them). For `emd` and `sinkhorn` transport between
+/// sets of different sizes the bound is on the product, |A|·|B| ≤ `MAX_DENSE_POINTS²`.
+/// Larger sets are what the subset pipeline of `caustic-blend` is for.
+pub const MAX_DENSE_POINTS: usize = 16384;
+
 /// Everything that can go wrong when assigning or transporting point sets.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum AssignError {
@@ -48,12 +59,42 @@ pub enum AssignError {
         /// Its y coordinate.
         y: f64,
     },
+    /// A coordinate is finite but larger in magnitude than [`MAX_COORDINATE`].
+    #[error(
+        "{side} point {index} has a coordinate of magnitude above 1e150 ({x:?}, {y:?}): squared distances would overflow"
+    )]
+    OutOfRange {
+        /// Which set.
+        side: Side,
+        /// Index of the point.
+        index: usize,
+        /// Its x coordinate.
+        x: f64,
+        /// Its y coordinate.
+        y: f64,
+    },
+    /// The sets are too large for a method that holds dense |A|×|B| matrices
+    /// (see [`MAX_DENSE_POINTS`]).
+    #[error(
+        "{method} needs dense {rows} × {cols} matrices ({gb:.3} GB each); at most {max} × {max} is supported",
+        gb = gigabytes(.rows, .cols)
+    )]
+    TooLarge {
+        /// The method's name.
+        method: &'static str,
+        /// |A|.
+        rows: usize,
+        /// |B|.
+        cols: usize,
+        /// [`MAX_DENSE_POINTS`].
+        max: usize,
+    },
     /// β must lie in [0, 1].
-    #[error("beta = {0} is outside [0, 1]")]
+    #[error("beta = {0:?} is outside [0, 1]")]
     BetaOutOfRange(f64),
     /// A weight is negative, NaN or infinite, or all weights of a set are zero.
     #[error(
-        "{side} weight {index} is {value}: weights must be finite and non-negative, with a positive sum"
+        "{side} weight {index} is {value:?}: weights must be finite and non-negative, with a positive sum"
     )]
     BadWeight {
         /// Which set.
@@ -75,7 +116,7 @@ pub enum AssignError {
     },
     /// Total masses of the two sides differ (exact transport needs balanced masses).
     #[error(
-        "the source weights sum to {source_mass} but the target weights to {target_mass}: transport needs equal total mass"
+        "the source weights sum to {source_mass:?} but the target weights to {target_mass:?}: transport needs equal total mass"
     )]
     UnbalancedMass {
         /// Σ source weights.
@@ -84,10 +125,10 @@ pub enum AssignError {
         target_mass: f64,
     },
     /// The entropic regularization must be finite and positive.
-    #[error("regularization {0} must be finite and positive")]
+    #[error("regularization {0:?} must be finite and positive")]
     BadRegularization(f64),
     /// A cost matrix (or potential) entry is NaN or infinite.
-    #[error("cost entry ({row}, {col}) is {value}: costs must be finite")]
+    #[error("cost entry ({row}, {col}) is {value:?}: costs must be finite")]
     NonFiniteCost {
         /// Row of the entry.
         row: usize,
@@ -99,4 +140,27 @@ pub enum AssignError {
     /// A permutation handed in is not a bijection of 0..m.
     #[error("invalid permutation: {0}")]
     InvalidPermutation(String),
+}
+
+/// Size in GB of a dense `rows × cols` matrix of `f64`.
+fn gigabytes(rows: &usize, cols: &usize) -> f64 {
+    *rows as f64 * *cols as f64 * 8.0 / 1e9
+}
+
+/// Reject sets too large for a dense method: |A|·|B| ≤ [`MAX_DENSE_POINTS`]².
+pub(crate) fn check_dense(
+    method: &'static str,
+    rows: usize,
+    cols: usize,
+) -> Result<(), AssignError> {
+    let max = MAX_DENSE_POINTS;
+    if rows.checked_mul(cols).is_none_or(|p| p > max * max) {
+        return Err(AssignError::TooLarge {
+            method,
+            rows,
+            cols,
+            max,
+        });
+    }
+    Ok(())
 }

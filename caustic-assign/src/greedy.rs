@@ -906,6 +906,7 @@ impl Assigner for Greedy {
         let start = std::time::Instant::now();
         crate::validate_pair(source, target)?;
         self.params.validate()?;
+        crate::error::check_dense("greedy", source.len(), target.len())?;
         let m = source.len();
         if m == 1 {
             let info = info_for("greedy", source, target, &[0], self.params, None, 0, start);

@@ -419,6 +419,7 @@ impl Assigner for Lap {
         let start = std::time::Instant::now();
         crate::validate_pair(source, target)?;
         self.params.validate()?;
+        crate::error::check_dense("lap", source.len(), target.len())?;
         let c = crate::cross_distance(source, target);
         let sol = solve_dense(&c, source.len())?;
         let info = info_for(

@@ -51,7 +51,7 @@ pub use energy::{
     Energy, EnergyParams, Norm, SwapEnergy, cross_distance, delta_energy, distance_matrix, energy,
     validate_pair, validate_perm, validate_points,
 };
-pub use error::{AssignError, Side};
+pub use error::{AssignError, MAX_COORDINATE, MAX_DENSE_POINTS, Side};
 pub use greedy::Greedy;
 pub use lap::Lap;
 pub use paper_greedy::PaperGreedy;
@@ -121,7 +121,8 @@ pub trait Assigner {
 
     /// Assign `source[i]` to `target[perm[i]]`.
     ///
-    /// Errors: empty sets, sizes that differ, non-finite coordinates, β outside [0, 1], and
+    /// Errors: empty sets, sizes that differ, non-finite coordinates or coordinates above
+    /// [`MAX_COORDINATE`], β outside [0, 1], more than [`MAX_DENSE_POINTS`] points, and
     /// method-specific parameter errors.
     fn assign(&self, source: &[Point], target: &[Point]) -> Result<Assignment, AssignError>;
 }

@@ -92,6 +92,9 @@ impl Assigner for PaperGreedy {
 
     fn assign(&self, source: &[Point], target: &[Point]) -> Result<Assignment, AssignError> {
         let start = std::time::Instant::now();
+        crate::validate_pair(source, target)?;
+        self.params.validate()?;
+        crate::error::check_dense("paper-greedy", source.len(), target.len())?;
         let identity: Vec<usize> = (0..source.len()).collect();
         let mut s = SwapEnergy::new(source, target, &identity, self.params)?;
         let (accepted, _sweeps) = self.descend(&mut s);

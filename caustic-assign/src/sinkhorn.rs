@@ -167,6 +167,7 @@ impl Sinkhorn {
     ) -> Result<Solved, AssignError> {
         let (mass, target_mass) = validate_weights(source, sw, target, tw)?;
         self.check_reg()?;
+        crate::error::check_dense("sinkhorn", source.len(), target.len())?;
         let sup = Support::new(sw, tw);
         let a: Vec<Point> = sup.src.iter().map(|&i| source[i]).collect();
         let b: Vec<Point> = sup.dst.iter().map(|&j| target[j]).collect();
@@ -268,9 +269,10 @@ impl Solved {
 impl Transport for Sinkhorn {
     /// The entropic plan; `iterations` counts Sinkhorn iterations (one u and one v update).
     ///
-    /// Errors: those of [`Emd`](crate::Emd)'s transport (empty or non-finite sets, weight
-    /// count, negative/NaN weights, zero total, unbalanced totals), and
-    /// [`AssignError::BadRegularization`] for ε ≤ 0 or non-finite.
+    /// Errors: those of [`Emd`](crate::Emd)'s transport (empty, non-finite or out-of-range
+    /// sets, weight count, negative/NaN weights, zero total, unbalanced totals, sets too
+    /// large for dense matrices), and [`AssignError::BadRegularization`] for ε ≤ 0 or
+    /// non-finite.
     fn transport(
         &self,
         source: &[Point],
@@ -300,6 +302,7 @@ impl Assigner for Sinkhorn {
         let start = std::time::Instant::now();
         crate::validate_pair(source, target)?;
         self.params.validate()?;
+        crate::error::check_dense("sinkhorn", source.len(), target.len())?;
         let m = source.len();
         let w = vec![1.0 / m as f64; m];
         let solved = self.solve(source, &w, target, &w)?;

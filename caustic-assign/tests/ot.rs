@@ -525,7 +525,9 @@ fn huge_and_tiny_coordinates_scale_exactly() {
     let b = caustic_like(20, 8);
     let (wa, wb) = (uniform(30), uniform(20));
     let base = Emd::new().transport(&a, &wa, &b, &wb).unwrap().cost;
-    for s in [1e250, 1e-250] {
+    // 1e140 > 2⁴⁰⁰ still takes the exact power-of-two rescaling (and stays below the
+    // accepted MAX_COORDINATE = 1e150)
+    for s in [1e140, 1e-250] {
         let sc = |p: &[Point]| -> Vec<Point> { p.iter().map(|q| [q[0] * s, q[1] * s]).collect() };
         let c = Emd::new()
             .transport(&sc(&a), &wa, &sc(&b), &wb)

@@ -95,6 +95,52 @@ pub enum RbfError {
     /// The centers span a range whose squared distances overflow f64.
     #[error("the centers span {0:.3e}, too large for squared distances in f64")]
     Extent(f64),
+    /// The centers span less than [`MIN_CENTER_SPREAD`](crate::MIN_CENTER_SPREAD) (but more
+    /// than 0): the weights in input units, ŵ/s², would overflow, and any point at an
+    /// ordinary distance from such centers is astronomically far in the spline's frame.
+    #[error(
+        "the centers span only {0:.3e}, below the supported 1e-100 (the spline's weights in input units would overflow)"
+    )]
+    TinyExtent(f64),
+    /// More centers than [`MAX_CENTERS`](crate::MAX_CENTERS): the fit is a dense
+    /// (n+6)×(n+6) solve.
+    #[error(
+        "{n} centers need a dense {dim} × {dim} system ({gb:.3} GB); at most {max} centers are supported",
+        dim = .n + 6, gb = gigabytes(*.n + 6)
+    )]
+    TooManyCenters {
+        /// Number of centers.
+        n: usize,
+        /// [`MAX_CENTERS`](crate::MAX_CENTERS).
+        max: usize,
+    },
+    /// An evaluation point lies more than
+    /// [`MAX_EVAL_DISTANCE`](crate::MAX_EVAL_DISTANCE) times the centers' half extent from
+    /// their bounding box's center: its squared distances to the centers would overflow.
+    #[error(
+        "evaluation point {index} ({x:?}, {y:?}) is more than 1e100 times the centers' extent away from them: the spline overflows there"
+    )]
+    TooFar {
+        /// Index of the point.
+        index: usize,
+        /// Its x coordinate.
+        x: f64,
+        /// Its y coordinate.
+        y: f64,
+    },
+    /// The spline's value at an accepted point is not finite (possible only for values of
+    /// magnitude above 10⁸⁰ far from the centers).
+    #[error(
+        "the spline overflows at evaluation point {index} ({x:?}, {y:?}): its value is not finite"
+    )]
+    Overflow {
+        /// Index of the point.
+        index: usize,
+        /// Its x coordinate.
+        x: f64,
+        /// Its y coordinate.
+        y: f64,
+    },
     /// The linear system is numerically singular (nearly coincident centers, or centers
     /// within rounding of a conic): reciprocal condition estimate below machine epsilon.
     #[error(
@@ -104,4 +150,9 @@ pub enum RbfError {
         /// Reciprocal 1-norm condition estimate of the (n+6)×(n+6) system.
         rcond: f64,
     },
+}
+
+/// Size in GB of one dense `dim × dim` matrix of `f64`.
+fn gigabytes(dim: usize) -> f64 {
+    dim as f64 * dim as f64 * 8.0 / 1e9
 }

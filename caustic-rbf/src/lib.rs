@@ -28,6 +28,12 @@
 //! polynomial matrix), non-finite inputs, mismatched lengths, and a numerically singular
 //! system (reciprocal condition estimate below machine epsilon).
 //!
+//! **Limits.** At most [`MAX_CENTERS`] centers (the fit is dense); the centers' bounding box
+//! spans at most 2·10¹⁵⁰ and, unless it is a single point, at least [`MIN_CENTER_SPREAD`];
+//! evaluation points lie within [`MAX_EVAL_DISTANCE`] frame units of the box's center. Inside
+//! these limits, for values below 10⁸⁰ in magnitude, every evaluation is finite; an evaluation
+//! that overflows anyway is reported ([`RbfError::Overflow`]), never returned as NaN.
+//!
 //! **Evaluation** ([`ThinPlateSpline::evaluate`], [`ThinPlateSpline::evaluate_into`] with a
 //! caller's buffer, [`ThinPlateSpline::evaluate_point`]) runs in parallel over points (rayon's
 //! current pool) and, per block of points, loops over the centers in structure-of-arrays
@@ -66,7 +72,10 @@ mod kernel;
 mod spline;
 
 pub use error::{Input, RbfError};
-pub use spline::{DEFAULT_RANK_TOLERANCE, FitInfo, POLY_TERMS, ThinPlateSpline, Tps, psi};
+pub use spline::{
+    DEFAULT_RANK_TOLERANCE, FitInfo, MAX_CENTERS, MAX_EVAL_DISTANCE, MIN_CENTER_SPREAD, POLY_TERMS,
+    ThinPlateSpline, Tps, psi,
+};
 
 /// A point of the plane.
 pub type Point = [f64; 2];

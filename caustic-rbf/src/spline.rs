@@ -19,6 +19,21 @@ pub const POLY_TERMS: usize = 6;
 /// Points per rayon task of an evaluation (the split does not affect any result).
 const CHUNK: usize = 512;
 
+/// Largest number of centers: the fit assembles and factors a dense (n+6)×(n+6) `f64` system
+/// (two copies, 4.3 GB at this size, and O(n³) work).
+pub const MAX_CENTERS: usize = 16384;
+
+/// Smallest accepted extent (larger side of the bounding box) of centers that do not all
+/// coincide: below it the normalizing scale s has s² < 10⁻²⁰⁰, and the weights in input
+/// units, ŵ/s², and every point at an ordinary distance overflow the normalized frame.
+pub const MIN_CENTER_SPREAD: f64 = 1e-100;
+
+/// Largest accepted distance of an evaluation point from the centers, in units of the
+/// normalized frame x̂ = (x − m)/s (m the center of the centers' bounding box, s a power of
+/// two at least its half side): ‖x̂‖∞ ≤ 10¹⁰⁰. Squared kernel distances then stay below
+/// 10²⁰¹, far from overflow.
+pub const MAX_EVAL_DISTANCE: f64 = 1e100;
+
 /// Default relative tolerance of the unisolvence test, see [`Tps::rank_tolerance`].
 pub const DEFAULT_RANK_TOLERANCE: f64 = 1e-10;
 
@@ -65,9 +80,10 @@ impl Tps {
     ///
     /// Errors, in this order of checks: [`RbfError::LengthMismatch`],
     /// [`RbfError::BadSmoothing`], [`RbfError::BadTolerance`], [`RbfError::NonFinite`],
-    /// [`RbfError::TooFewCenters`], [`RbfError::DuplicateCenters`] (smoothing 0 only),
-    /// [`RbfError::Extent`], [`RbfError::Collinear`], [`RbfError::OnConic`],
-    /// [`RbfError::Singular`].
+    /// [`RbfError::TooFewCenters`], [`RbfError::TooManyCenters`] (above [`MAX_CENTERS`]),
+    /// [`RbfError::DuplicateCenters`] (smoothing 0 only), [`RbfError::Extent`],
+    /// [`RbfError::TinyExtent`] (below [`MIN_CENTER_SPREAD`]), [`RbfError::Collinear`],
+    /// [`RbfError::OnConic`], [`RbfError::Singular`].
     pub fn fit(
         &self,
         centers: &[[f64; 2]],
@@ -93,6 +109,12 @@ impl Tps {
         check_finite(values, Input::Value)?;
         if n < POLY_TERMS {
             return Err(RbfError::TooFewCenters(n));
+        }
+        if n > MAX_CENTERS {
+            return Err(RbfError::TooManyCenters {
+                n,
+                max: MAX_CENTERS,
+            });
         }
         if lambda == 0.0 {
             check_duplicates(centers)?;
@@ -184,7 +206,8 @@ impl ThinPlateSpline {
     }
 
     /// y at every point, in parallel. Errors: [`RbfError::NonFinite`] for a NaN or infinite
-    /// point.
+    /// point, [`RbfError::TooFar`] for a point beyond [`MAX_EVAL_DISTANCE`],
+    /// [`RbfError::Overflow`] where the value is not finite.
     pub fn evaluate(&self, points: &[[f64; 2]]) -> Result<Vec<[f64; 2]>, RbfError> {
         let mut out = vec![[0.0; 2]; points.len()];
         self.evaluate_into(points, &mut out)?;
@@ -193,7 +216,10 @@ impl ThinPlateSpline {
 
     /// y at every point, written into `out` (no allocation). Errors:
     /// [`RbfError::OutputLength`] when `out.len() != points.len()`, [`RbfError::NonFinite`]
-    /// for a NaN or infinite point (checked before anything is written).
+    /// for a NaN or infinite point and [`RbfError::TooFar`] for a point beyond
+    /// [`MAX_EVAL_DISTANCE`] (both checked before anything is written), and
+    /// [`RbfError::Overflow`] for the first point whose value is not finite (then `out` holds
+    /// the computed values, that one included).
     pub fn evaluate_into(&self, points: &[[f64; 2]], out: &mut [[f64; 2]]) -> Result<(), RbfError> {
         if out.len() != points.len() {
             return Err(RbfError::OutputLength {
@@ -202,6 +228,7 @@ impl ThinPlateSpline {
             });
         }
         check_finite(points, Input::Point)?;
+        self.check_reach(points)?;
         if points.len() <= CHUNK {
             self.core.eval_chunk(points, out);
         } else {
@@ -209,7 +236,36 @@ impl ThinPlateSpline {
                 .zip(points.par_chunks(CHUNK))
                 .for_each(|(o, p)| self.core.eval_chunk(p, o));
         }
-        Ok(())
+        match out
+            .iter()
+            .position(|v| !(v[0].is_finite() && v[1].is_finite()))
+        {
+            Some(index) => Err(RbfError::Overflow {
+                index,
+                x: points[index][0],
+                y: points[index][1],
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Reject points beyond [`MAX_EVAL_DISTANCE`] in the normalized frame (an overflowing
+    /// (x − m)/s is ∞ and rejected too).
+    fn check_reach(&self, points: &[[f64; 2]]) -> Result<(), RbfError> {
+        let [sx, sy] = self.core.shift;
+        let inv = self.core.inv_scale;
+        let far = |p: &[f64; 2]| {
+            !(((p[0] - sx) * inv).abs() <= MAX_EVAL_DISTANCE
+                && ((p[1] - sy) * inv).abs() <= MAX_EVAL_DISTANCE)
+        };
+        match points.iter().position(far) {
+            Some(index) => Err(RbfError::TooFar {
+                index,
+                x: points[index][0],
+                y: points[index][1],
+            }),
+            None => Ok(()),
+        }
     }
 
     /// y at one point (bitwise equal to that point's entry of [`Self::evaluate`]).
@@ -337,6 +393,9 @@ impl Frame {
         // Squared distances of up to 8 s² must stay finite.
         if half.is_nan() || half > 1e150 {
             return Err(RbfError::Extent(2.0 * half));
+        }
+        if half > 0.0 && 2.0 * half < MIN_CENTER_SPREAD {
+            return Err(RbfError::TinyExtent(2.0 * half));
         }
         let scale = if half > 0.0 { pow2_at_least(half) } else { 1.0 };
         let inv_scale = 1.0 / scale;

@@ -10,7 +10,7 @@ use caustic_assign::{
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
-use crate::error::{CliError, CliResult};
+use crate::error::{CliError, CliResult, num};
 use crate::io::{PointSet, check_output, read_perm, read_points, write_npy_f64, write_npy_i64};
 
 /// Assignment methods on the command line.
@@ -60,16 +60,16 @@ pub struct AssignArgs {
     #[arg(long, value_enum, default_value_t = Method::Greedy)]
     pub method: Method,
     /// Weight β of displacement against structure, in [0, 1].
-    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_hyphen_values = true)]
     pub beta: f64,
     /// Norm of the structure term.
     #[arg(long, value_enum, default_value_t)]
     pub norm: NormArg,
     /// Seed of every random choice.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// Entropic regularization ε of `sinkhorn`.
-    #[arg(long, default_value_t = 1e-2, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]
     pub reg: f64,
     /// Output: int64 permutation (greedy, paper-greedy, lap) or float64 (k, 3) plan (emd,
     /// sinkhorn) as .npy.
@@ -93,7 +93,7 @@ pub struct EnergyArgs {
     #[arg(long, value_name = "P")]
     pub perm: PathBuf,
     /// β in [0, 1].
-    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_hyphen_values = true)]
     pub beta: f64,
     /// Norm of the structure term.
     #[arg(long, value_enum, default_value_t)]
@@ -107,7 +107,20 @@ pub(crate) fn check_beta(beta: f64) -> CliResult<()> {
     if beta.is_finite() && (0.0..=1.0).contains(&beta) {
         Ok(())
     } else {
-        Err(CliError::msg(format!("--beta {beta} is outside [0, 1]")))
+        Err(CliError::msg(format!(
+            "--beta {} is outside [0, 1]",
+            num(beta)
+        )))
+    }
+}
+
+/// `x` with `digits` decimals when that is short, else in exponent form with as many
+/// (`{:.6}` of 1e20 spells out 27 digits, of 1e-9 only zeros).
+pub(crate) fn fixed(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.digits$e}")
     }
 }
 
@@ -133,10 +146,44 @@ fn explain(e: AssignError, source: &Path, target: &Path) -> CliError {
             file(side),
             format!("point {index} has a non-finite coordinate"),
         ),
+        AssignError::OutOfRange { side, index, x, y } => CliError::file(
+            file(side),
+            format!(
+                "point {index} = ({}, {}) has a coordinate of magnitude above 1e150 (squared distances would overflow)",
+                num(x),
+                num(y)
+            ),
+        ),
+        AssignError::TooLarge {
+            method,
+            rows,
+            cols,
+            max,
+        } => {
+            let gb = rows as f64 * cols as f64 * 8e-9;
+            if rows == cols {
+                CliError::file(
+                    source,
+                    format!(
+                        "has {rows} points: {method} needs dense {rows} × {rows} matrices ({} GB each); at most {max} points are supported (blend's subset pipeline handles more)",
+                        num(gb)
+                    ),
+                )
+            } else {
+                CliError::file(
+                    if rows >= cols { source } else { target },
+                    format!(
+                        "{rows} source × {cols} target points are too many for {method}: its dense matrices would take {} GB each; at most {max} × {max} pairs are supported",
+                        num(gb)
+                    ),
+                )
+            }
+        }
         AssignError::BadWeight { side, index, value } => CliError::file(
             file(side),
             format!(
-                "weight {index} is {value}: weights must be finite and non-negative with a positive sum"
+                "weight {index} is {}: weights must be finite and non-negative with a positive sum",
+                num(value)
             ),
         ),
         AssignError::WeightCount { side, .. } => CliError::file(file(side), e.to_string()),
@@ -163,14 +210,17 @@ fn normalized(set: &PointSet, path: &Path) -> CliResult<Vec<f64>> {
             if let Some((i, &v)) = w.iter().enumerate().find(|(_, v)| v.is_nan() || **v < 0.0) {
                 return Err(CliError::file(
                     path,
-                    format!("weight {i} is {v}: weights must be non-negative"),
+                    format!("weight {i} is {}: weights must be non-negative", num(v)),
                 ));
             }
             let total: f64 = w.iter().sum();
             if total.is_nan() || total <= 0.0 || total.is_infinite() {
                 return Err(CliError::file(
                     path,
-                    format!("the weights sum to {total}: need a positive finite total"),
+                    format!(
+                        "the weights sum to {}: need a positive finite total",
+                        num(total)
+                    ),
                 ));
             }
             Ok(w.iter().map(|v| v / total).collect())
@@ -186,7 +236,7 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
     {
         return Err(CliError::msg(format!(
             "--reg {} must be positive and finite",
-            args.reg
+            num(args.reg)
         )));
     }
     if let Some(out) = &args.out {
@@ -221,11 +271,11 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
             write_npy_f64(out, plan.entries.len(), 3, &flat)?;
         }
         eprintln!(
-            "{name}: {} → {} points, {} plan entries, cost {:.6}, marginal error {:.1e}, {:.3} s",
+            "{name}: {} → {} points, {} plan entries, cost {}, marginal error {:.1e}, {:.3} s",
             a.points.len(),
             b.points.len(),
             plan.entries.len(),
-            plan.cost,
+            fixed(plan.cost, 6),
             plan.marginal_error,
             seconds
         );
@@ -271,12 +321,12 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
     }
     let i = &r.info;
     eprintln!(
-        "{name}: m = {}, E = {:.6} (S = {:.6}, L = {:.6}), β = {}, {}, {:.3} s{}",
+        "{name}: m = {}, E = {} (S = {}, L = {}), β = {}, {}, {:.3} s{}",
         i.m,
-        i.energy,
-        i.structure,
-        i.displacement,
-        i.beta,
+        fixed(i.energy, 6),
+        fixed(i.structure, 6),
+        fixed(i.displacement, 6),
+        num(i.beta),
         i.norm,
         i.seconds,
         args.out
@@ -324,8 +374,12 @@ pub fn run_energy(args: &EnergyArgs) -> CliResult<()> {
     })?;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
-        "E = {:.9} (S = {:.9}, L = {:.9}), β = {}, {}",
-        e.energy, e.structure, e.displacement, args.beta, params.norm
+        "E = {} (S = {}, L = {}), β = {}, {}",
+        fixed(e.energy, 9),
+        fixed(e.structure, 9),
+        fixed(e.displacement, 9),
+        num(args.beta),
+        params.norm
     );
     if args.json {
         let v = json!({

@@ -10,7 +10,8 @@ use clap::{Args, Subcommand};
 use plotters::prelude::*;
 use serde_json::json;
 
-use crate::error::{CliError, CliResult};
+use crate::cmd::assign::fixed;
+use crate::error::{CliError, CliResult, num};
 use crate::io::write_atomic;
 
 /// Which benchmark.
@@ -25,14 +26,24 @@ pub enum BenchCommand {
 /// Options of `caustic bench recovery`.
 #[derive(Debug, Args)]
 pub struct RecoveryArgs {
-    /// Point counts n.
-    #[arg(long, value_delimiter = ',', default_value = "50,100,200,300")]
+    /// Point counts n (at least 4 each).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "50,100,200,300",
+        allow_hyphen_values = true
+    )]
     pub sizes: Vec<usize>,
     /// Values of β.
-    #[arg(long, value_delimiter = ',', default_value = "1e-4,4e-4,4e-3")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1e-4,4e-4,4e-3",
+        allow_hyphen_values = true
+    )]
     pub betas: Vec<f64>,
     /// Seeds per (n, β): 0..seeds.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, allow_hyphen_values = true)]
     pub seeds: u64,
     /// Output directory (recovery.json, recovery.png).
     #[arg(long, default_value = "caustic-bench")]
@@ -49,14 +60,15 @@ pub struct RuntimeArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "10,50,100,200,300,500,1000"
+        default_value = "10,50,100,200,300,500,1000",
+        allow_hyphen_values = true
     )]
     pub sizes: Vec<usize>,
-    /// Repetitions per point (the median is reported).
-    #[arg(long, default_value_t = 3)]
+    /// Repetitions per point (the median is reported), at least 1.
+    #[arg(long, default_value_t = 3, allow_hyphen_values = true)]
     pub reps: usize,
     /// Largest n at which Alg. 1 runs (it is O(n³) per sweep).
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, default_value_t = 500, allow_hyphen_values = true)]
     pub max_paper_n: usize,
     /// Output directory (runtime.json, runtime.png).
     #[arg(long, default_value = "caustic-bench")]
@@ -74,26 +86,68 @@ pub fn run(cmd: &BenchCommand) -> CliResult<()> {
     }
 }
 
-fn prepare_dir(dir: &Path) -> CliResult<()> {
-    std::fs::create_dir_all(dir).map_err(|e| CliError::file(dir, format!("cannot create: {e}")))
+/// The output directory, created if needed; `Ok(true)` when this run created it (so that a
+/// failed run can remove it again, see [`discard_dir`]).
+fn prepare_dir(dir: &Path) -> CliResult<bool> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(CliError::file(dir, "exists and is not a directory"));
+    }
+    let existed = dir.is_dir();
+    std::fs::create_dir_all(dir).map_err(|e| CliError::file(dir, format!("cannot create: {e}")))?;
+    Ok(!existed)
 }
 
-fn check_sizes(sizes: &[usize]) -> CliResult<()> {
-    if sizes.is_empty() || sizes.contains(&0) {
-        return Err(CliError::msg("--sizes needs positive point counts"));
+/// After a failure: remove the output directory if this run created it and it is empty.
+fn discard_dir<T>(dir: &Path, created: bool, result: CliResult<T>) -> CliResult<T> {
+    if result.is_err() && created {
+        let _ = std::fs::remove_dir(dir);
+    }
+    result
+}
+
+/// Point counts: each from `min` (the smallest n the benchmark means something at) to
+/// [`MAX_DENSE_POINTS`](caustic_assign::MAX_DENSE_POINTS).
+fn check_sizes(sizes: &[usize], min: usize, why: &str) -> CliResult<()> {
+    if sizes.is_empty() {
+        return Err(CliError::msg("--sizes needs at least one point count"));
+    }
+    let max = caustic_assign::MAX_DENSE_POINTS;
+    if let Some(&n) = sizes.iter().find(|&&n| n < min) {
+        return Err(CliError::msg(format!(
+            "--sizes {n}: {why} needs at least {min} points"
+        )));
+    }
+    if let Some(&n) = sizes.iter().find(|&&n| n > max) {
+        return Err(CliError::msg(format!(
+            "--sizes {n}: the assignment holds dense n × n matrices, at most {max} points are supported"
+        )));
     }
     Ok(())
 }
 
 fn recovery(args: &RecoveryArgs) -> CliResult<()> {
-    check_sizes(&args.sizes)?;
+    // With n < 4 a random permutation is too often the true one, and E(random) = 0 makes
+    // the score 1 − E(σ)/E(random) undefined.
+    check_sizes(&args.sizes, 4, "recovery")?;
     for &b in &args.betas {
-        crate::cmd::assign::check_beta(b)?;
+        if !(b.is_finite() && (0.0..=1.0).contains(&b)) {
+            return Err(CliError::msg(format!(
+                "--betas {} is outside [0, 1]",
+                num(b)
+            )));
+        }
+    }
+    if args.betas.is_empty() {
+        return Err(CliError::msg("--betas needs at least one value"));
     }
     if args.seeds == 0 {
         return Err(CliError::msg("--seeds must be at least 1"));
     }
-    prepare_dir(&args.out)?;
+    let created = prepare_dir(&args.out)?;
+    discard_dir(&args.out, created, recovery_in(args))
+}
+
+fn recovery_in(args: &RecoveryArgs) -> CliResult<()> {
     let methods = [
         RecoveryMethod::Greedy,
         RecoveryMethod::GreedyNoLapStart,
@@ -105,6 +159,17 @@ fn recovery(args: &RecoveryArgs) -> CliResult<()> {
     for &n in &args.sizes {
         eprintln!("recovery: n = {n} …");
         rows.extend(paper::recovery(&[n], &args.betas, args.seeds, &methods));
+    }
+    if let Some(r) = rows
+        .iter()
+        .find(|r| !(r.mean.is_finite() && r.min.is_finite()))
+    {
+        return Err(CliError::msg(format!(
+            "recovery: the score of {} at n = {}, β = {} is not finite (the random permutations' energy is 0); nothing written",
+            r.method,
+            r.n,
+            num(r.beta)
+        )));
     }
     for r in &rows {
         eprintln!(
@@ -126,14 +191,6 @@ fn recovery(args: &RecoveryArgs) -> CliResult<()> {
         })).collect::<Vec<_>>(),
     });
     let json_path = args.out.join("recovery.json");
-    write_atomic(&json_path, |f| {
-        use std::io::Write;
-        writeln!(
-            f,
-            "{}",
-            serde_json::to_string_pretty(&v).unwrap_or_default()
-        )
-    })?;
     let series: Vec<(String, Vec<(f64, f64)>)> = methods
         .iter()
         .flat_map(|m| args.betas.iter().map(move |&b| (*m, b)))
@@ -147,7 +204,7 @@ fn recovery(args: &RecoveryArgs) -> CliResult<()> {
         })
         .collect();
     let png = args.out.join("recovery.png");
-    plot(
+    let image = plot(
         &png,
         "Permutation recovery (Fig. 12)",
         "subset size n",
@@ -155,6 +212,7 @@ fn recovery(args: &RecoveryArgs) -> CliResult<()> {
         &series,
         false,
     )?;
+    write_both(&json_path, &v, &png, &image)?;
     eprintln!("wrote {} and {}", json_path.display(), png.display());
     if args.json {
         println!("{v}");
@@ -163,8 +221,15 @@ fn recovery(args: &RecoveryArgs) -> CliResult<()> {
 }
 
 fn runtime(args: &RuntimeArgs) -> CliResult<()> {
-    check_sizes(&args.sizes)?;
-    prepare_dir(&args.out)?;
+    check_sizes(&args.sizes, 1, "runtime")?;
+    if args.reps == 0 {
+        return Err(CliError::msg("--reps must be at least 1"));
+    }
+    let created = prepare_dir(&args.out)?;
+    discard_dir(&args.out, created, runtime_in(args))
+}
+
+fn runtime_in(args: &RuntimeArgs) -> CliResult<()> {
     let start = std::time::Instant::now();
     let mut rows = Vec::new();
     for &n in &args.sizes {
@@ -172,8 +237,11 @@ fn runtime(args: &RuntimeArgs) -> CliResult<()> {
         let r = paper::runtime(&[n], args.reps, args.max_paper_n);
         for row in &r {
             eprintln!(
-                "  n = {:5}  {:13}  median {:.4} s  E = {:.6}",
-                row.n, row.method, row.median_seconds, row.energy
+                "  n = {:5}  {:13}  median {:.4} s  E = {}",
+                row.n,
+                row.method,
+                row.median_seconds,
+                fixed(row.energy, 6)
             );
         }
         rows.extend(r);
@@ -187,14 +255,6 @@ fn runtime(args: &RuntimeArgs) -> CliResult<()> {
         })).collect::<Vec<_>>(),
     });
     let json_path = args.out.join("runtime.json");
-    write_atomic(&json_path, |f| {
-        use std::io::Write;
-        writeln!(
-            f,
-            "{}",
-            serde_json::to_string_pretty(&v).unwrap_or_default()
-        )
-    })?;
     let series: Vec<(String, Vec<(f64, f64)>)> = ["greedy", "paper-greedy"]
         .iter()
         .map(|m| {
@@ -207,7 +267,7 @@ fn runtime(args: &RuntimeArgs) -> CliResult<()> {
         })
         .collect();
     let png = args.out.join("runtime.png");
-    plot(
+    let image = plot(
         &png,
         "Subset assignment time (Fig. 13)",
         "subset size n",
@@ -215,6 +275,7 @@ fn runtime(args: &RuntimeArgs) -> CliResult<()> {
         &series,
         true,
     )?;
+    write_both(&json_path, &v, &png, &image)?;
     eprintln!("wrote {} and {}", json_path.display(), png.display());
     if args.json {
         println!("{v}");
@@ -222,7 +283,53 @@ fn runtime(args: &RuntimeArgs) -> CliResult<()> {
     Ok(())
 }
 
-/// A line plot of several series into a PNG (written atomically).
+/// Write the JSON figure and the PNG plot: both or neither (the PNG goes first; when the
+/// JSON then fails, the PNG is removed again).
+fn write_both(json_path: &Path, v: &serde_json::Value, png: &Path, image: &[u8]) -> CliResult<()> {
+    write_atomic(png, |f| {
+        image::write_buffer_with_format(
+            &mut std::io::BufWriter::new(f),
+            image,
+            PLOT_W,
+            PLOT_H,
+            image::ExtendedColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(std::io::Error::other)
+    })?;
+    let text = serde_json::to_string_pretty(v)
+        .map_err(|e| CliError::file(json_path, format!("cannot encode: {e}")))?;
+    write_atomic(json_path, |f| {
+        use std::io::Write;
+        writeln!(f, "{text}")
+    })
+    .inspect_err(|_| {
+        let _ = std::fs::remove_file(png);
+    })
+}
+
+const PLOT_W: u32 = 900;
+const PLOT_H: u32 = 560;
+
+/// The (lo, hi) range of finite values, widened to a non-empty interval.
+fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > hi {
+        None
+    } else if lo < hi {
+        Some((lo, hi))
+    } else {
+        Some((lo - 1.0, lo + 1.0))
+    }
+}
+
+/// A line plot of several series as an RGB buffer of `PLOT_W × PLOT_H`. Points with a
+/// non-finite coordinate (or a non-positive one on a log axis) are left out, so the axis
+/// ranges are always finite and non-empty; with no point left the plot is an error.
 fn plot(
     dest: &Path,
     title: &str,
@@ -230,34 +337,29 @@ fn plot(
     ylabel: &str,
     series: &[(String, Vec<(f64, f64)>)],
     log_y: bool,
-) -> CliResult<()> {
+) -> CliResult<Vec<u8>> {
     // plotters draws text with a registered font: the one caustic-target ships
     let _ = plotters::style::register_font(
         "sans-serif",
         FontStyle::Normal,
         caustic_target::DEJAVU_SANS_BOLD,
     );
-    const W: u32 = 900;
-    const H: u32 = 560;
-    let mut buf = vec![0u8; (W * H * 3) as usize];
+    let (w, h) = (PLOT_W, PLOT_H);
+    let keep = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0);
+    let series: Vec<(String, Vec<(f64, f64)>)> = series
+        .iter()
+        .map(|(name, pts)| (name.clone(), pts.iter().copied().filter(keep).collect()))
+        .collect();
+    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
+    let (Some((x0, x1)), Some((y0, y1))) = (
+        finite_range(all.iter().map(|p| p.0)),
+        finite_range(all.iter().map(|p| p.1)),
+    ) else {
+        return Err(CliError::file(dest, "no finite value to plot"));
+    };
+    let mut buf = vec![0u8; (w * h * 3) as usize];
     let mut draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
-        let (x0, x1) = all
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p.0), b.max(p.0))
-            });
-        let (y0, y1) = all
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p.1), b.max(p.1))
-            });
-        let (x0, x1) = if x0 < x1 {
-            (x0, x1)
-        } else {
-            (x0 - 1.0, x0 + 1.0)
-        };
-        let root = BitMapBackend::with_buffer(&mut buf, (W, H)).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
         let colors = [
             BLUE,
@@ -304,24 +406,43 @@ fn plot(
             .y_label_area_size(60);
         if log_y {
             let lo = (y0.max(1e-6) / 2.0).max(1e-6);
-            draw_series!(builder.build_cartesian_2d(x0..x1, (lo..y1 * 2.0).log_scale())?);
+            let hi = (y1 * 2.0).max(lo * 10.0);
+            draw_series!(builder.build_cartesian_2d(x0..x1, (lo..hi).log_scale())?);
         } else {
             let pad = ((y1 - y0) * 0.1).max(0.5);
-            draw_series!(builder.build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad).min(100.5))?);
+            let hi = (y1 + pad).min(100.5).max(y0 + pad);
+            draw_series!(builder.build_cartesian_2d(x0..x1, (y0 - pad)..hi)?);
         }
         root.present()?;
         Ok(())
     };
     draw().map_err(|e| CliError::file(dest, format!("cannot draw the plot: {e}")))?;
-    write_atomic(dest, |f| {
-        image::write_buffer_with_format(
-            &mut std::io::BufWriter::new(f),
-            &buf,
-            W,
-            H,
-            image::ExtendedColorType::Rgb8,
-            image::ImageFormat::Png,
-        )
-        .map_err(std::io::Error::other)
-    })
+    Ok(buf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plots_leave_out_non_finite_points_and_never_hang() {
+        let dest = Path::new("unused.png");
+        // all NaN (the scores of `--sizes 1`): an error, not an endless tick search
+        let nan = vec![(
+            "a".to_string(),
+            vec![(1.0, f64::NAN), (f64::NAN, f64::INFINITY)],
+        )];
+        let e = plot(dest, "t", "x", "y", &nan, false).unwrap_err();
+        assert!(e.message.contains("no finite value"), "{}", e.message);
+        assert!(plot(dest, "t", "x", "y", &nan, true).is_err());
+        // NaN beside finite points, a single point, zeros on a log axis: all drawn
+        let mixed = vec![
+            ("a".to_string(), vec![(1.0, f64::NAN), (2.0, 50.0)]),
+            ("b".to_string(), vec![(2.0, 0.0), (f64::NEG_INFINITY, 3.0)]),
+        ];
+        for log_y in [false, true] {
+            let buf = plot(dest, "t", "x", "y", &mixed, log_y).unwrap();
+            assert_eq!(buf.len(), (PLOT_W * PLOT_H * 3) as usize);
+        }
+    }
 }

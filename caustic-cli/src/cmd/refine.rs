@@ -11,7 +11,8 @@ use caustic_refine::{
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
-use crate::error::{CliError, CliResult};
+use crate::cmd::assign::fixed;
+use crate::error::{CliError, CliResult, num};
 use crate::io::{PointSet, check_output, read_points, write_npy_f64, write_npy_i64};
 
 /// Refinement methods on the command line.
@@ -40,7 +41,7 @@ pub struct RefineArgs {
     #[arg(long, value_enum, default_value_t = Method::FarthestClosest)]
     pub method: Method,
     /// Seed of `random`.
-    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u64,
     /// Output: int64 (m,) .npy with H[i] = index in B of h(I[i]); for `bidirectional` a
     /// float64 (k, 3) plan of rows (i, j, weight).
@@ -73,7 +74,9 @@ fn explain(e: RefineError, from: &Path, to: &Path) -> CliError {
         RefineError::OutOfRange { side, index, x, y } => CliError::file(
             file(side),
             format!(
-                "point {index} = ({x:?}, {y:?}) has a coordinate of magnitude above 1e150 (squared distances would overflow)"
+                "point {index} = ({}, {}) has a coordinate of magnitude above 1e150 (squared distances would overflow)",
+                num(x),
+                num(y)
             ),
         ),
         RefineError::TooLarge { side, len, max } => CliError::file(
@@ -125,15 +128,15 @@ pub fn run(args: &RefineArgs) -> CliResult<()> {
     let seconds = start.elapsed().as_secs_f64();
     let i = &r.info;
     eprintln!(
-        "{}: {} → {} points{}, displacement {:.6}, max distance {:.6}, {:.3} s; wrote {}",
+        "{}: {} → {} points{}, displacement {}, max distance {}, {:.3} s; wrote {}",
         i.method,
         i.m,
         i.n,
         entries
             .map(|k| format!(", {k} plan entries"))
             .unwrap_or_default(),
-        i.displacement,
-        i.max_distance,
+        fixed(i.displacement, 6),
+        fixed(i.max_distance, 6),
         i.seconds,
         args.out.display()
     );

@@ -8,7 +8,7 @@ use caustic_rbf::{Input, RbfError, Tps};
 use clap::Args;
 use serde_json::json;
 
-use crate::error::{CliError, CliResult};
+use crate::error::{CliError, CliResult, num};
 use crate::io::{check_output, read_points, read_xy, write_npy_f64};
 
 /// `caustic tps`: fit a thin-plate spline and evaluate it.
@@ -27,7 +27,7 @@ pub struct TpsArgs {
     #[arg(long, value_name = "Y")]
     pub out: PathBuf,
     /// Smoothing λ ≥ 0 (0 interpolates the centers exactly).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub smoothing: f64,
     /// Print one JSON object with the result on stdout.
     #[arg(long)]
@@ -55,15 +55,41 @@ fn explain(e: RbfError, args: &TpsArgs) -> CliError {
             file(input),
             format!("{input} {index} has a non-finite coordinate"),
         ),
-        RbfError::BadSmoothing(s) => {
-            CliError::msg(format!("--smoothing {s} must be finite and non-negative"))
-        }
+        RbfError::BadSmoothing(s) => CliError::msg(format!(
+            "--smoothing {} must be finite and non-negative",
+            num(s)
+        )),
+        RbfError::TooFar { index, x, y } => CliError::file(
+            &args.eval,
+            format!(
+                "point {index} = ({}, {}) is too far from the centers (more than 1e100 times their extent): the spline overflows there",
+                num(x),
+                num(y)
+            ),
+        ),
+        RbfError::Overflow { index, x, y } => CliError::file(
+            &args.eval,
+            format!(
+                "the spline overflows at point {index} = ({}, {}): its value is not finite (are the values in {} huge?)",
+                num(x),
+                num(y),
+                args.values.display()
+            ),
+        ),
+        RbfError::TooManyCenters { n, max } => CliError::file(
+            &args.centers,
+            format!(
+                "has {n} centers: the fit is a dense {0} × {0} solve; at most {max} centers are supported",
+                n + 6
+            ),
+        ),
         // every degenerate-center error concerns the centers file
         e @ (RbfError::TooFewCenters(_)
         | RbfError::DuplicateCenters { .. }
         | RbfError::Collinear { .. }
         | RbfError::OnConic { .. }
         | RbfError::Extent(_)
+        | RbfError::TinyExtent(_)
         | RbfError::Singular { .. }) => CliError::file(&args.centers, e.to_string()),
         other => CliError::msg(other.to_string()),
     }
@@ -74,7 +100,8 @@ pub fn run(args: &TpsArgs) -> CliResult<()> {
     let lambda = args.smoothing;
     if !(lambda.is_finite() && lambda >= 0.0) {
         return Err(CliError::msg(format!(
-            "--smoothing {lambda} must be finite and non-negative"
+            "--smoothing {} must be finite and non-negative",
+            num(lambda)
         )));
     }
     check_output(&args.out)?;
@@ -104,7 +131,7 @@ pub fn run(args: &TpsArgs) -> CliResult<()> {
     eprintln!(
         "tps: {} centers, λ = {}, residual {:.1e}, rcond {:.1e}, fit {:.3} s; {} points in {:.3} s; wrote {}",
         info.n,
-        info.smoothing,
+        num(info.smoothing),
         info.residual,
         info.rcond,
         info.seconds,
