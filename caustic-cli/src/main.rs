@@ -5,7 +5,9 @@
 //!
 //! Every command prints human text on stderr and, with `--json`, one JSON object on stdout.
 //! Bad input exits with status 1 and one line, `caustic: FILE: problem`; no output file is
-//! written unless the command succeeds.
+//! written unless the command succeeds. A command line clap cannot parse exits with status
+//! 2, and so does `caustic` (or `caustic bench`) without a subcommand, after printing the
+//! help on stderr; `--help` and `--version` print on stdout and exit 0.
 
 mod cmd;
 mod error;
@@ -97,11 +99,14 @@ fn main() -> ExitCode {
         Err(e) => {
             use clap::error::ErrorKind;
             return match e.kind() {
-                ErrorKind::DisplayHelp
-                | ErrorKind::DisplayVersion
-                | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
                     let _ = e.print();
                     ExitCode::SUCCESS
+                }
+                // `caustic` or `caustic bench` alone: the help, on stderr, is a usage error
+                ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                    eprint!("{}", e.render());
+                    ExitCode::from(2)
                 }
                 _ => {
                     eprintln!("caustic: {} (see caustic --help)", usage_line(&e));

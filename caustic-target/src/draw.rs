@@ -228,6 +228,8 @@ impl Canvas {
     /// Draws text with the given TrueType/OpenType font: glyph outlines as paths, lines
     /// split at `\n` and each centered horizontally, advance widths without kerning, the
     /// whole text's ink box centered and scaled to fit. Every character must have a glyph.
+    /// Text too long for the canvas, so small once fitted that it covers no pixel, is
+    /// [`TargetError::TextTooSmall`].
     pub fn text_with_font(&self, font: &[u8], text: &str) -> Result<LumaImage, TargetError> {
         if text.trim().is_empty() {
             return Err(TargetError::EmptyText);
@@ -257,7 +259,16 @@ impl Canvas {
             }
         }
         let path = pb.finish().ok_or(TargetError::EmptyText)?;
-        self.render(&path, FillRule::Winding)
+        // scaled down to fit, a long text can leave every pixel black: say why
+        self.render(&path, FillRule::Winding).map_err(|e| match e {
+            TargetError::AllZero { .. } => TargetError::TextTooSmall {
+                chars: text.chars().count(),
+                lines: text.split('\n').count(),
+                width: self.width,
+                height: self.height,
+            },
+            other => other,
+        })
     }
 
     fn check(&self) -> Result<(), TargetError> {

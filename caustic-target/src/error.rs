@@ -69,6 +69,20 @@ pub enum TargetError {
         /// What is wrong with it.
         message: String,
     },
+    /// The header declares more pixels than [`crate::MAX_PIXELS`].
+    #[error("{}the {format} header declares {width}×{height} pixels, more than the {max} supported", at(.path))]
+    TooLarge {
+        /// The file, when there is one.
+        path: Option<PathBuf>,
+        /// `"PNG"`, `"JPEG"` or `"OpenEXR"`.
+        format: &'static str,
+        /// Declared width in pixels.
+        width: usize,
+        /// Declared height in pixels.
+        height: usize,
+        /// The most pixels allowed ([`crate::MAX_PIXELS`]).
+        max: usize,
+    },
     /// The image has no pixels.
     #[error("{}the image is {width}×{height}: it has no pixels", at(.path))]
     EmptyImage {
@@ -165,6 +179,20 @@ pub enum TargetError {
     /// The text is empty or has only whitespace, so nothing would be drawn.
     #[error("the text is empty or only whitespace: nothing to draw")]
     EmptyText,
+    /// The text, scaled down to fit the canvas, is too small to cover any pixel.
+    #[error(
+        "the text ({chars} characters on {lines} line(s)) is too long for a {width}×{height} canvas: scaled to fit, it covers no pixel; use shorter text or a larger canvas"
+    )]
+    TextTooSmall {
+        /// Characters in the text.
+        chars: usize,
+        /// Lines of the text.
+        lines: usize,
+        /// Canvas width in pixels.
+        width: usize,
+        /// Canvas height in pixels.
+        height: usize,
+    },
     /// The font has no glyph for a character of the text.
     #[error("the font has no glyph for {ch:?} (U+{:04X})", *.ch as u32)]
     MissingGlyph {
@@ -177,8 +205,10 @@ pub enum TargetError {
     /// A sample count of zero.
     #[error("the sample count is 0: ask for at least one sample")]
     ZeroCount,
-    /// More samples than one sampler indexes.
-    #[error("{count} samples asked for, but one sampler draws at most {max}")]
+    /// More samples than one sampler draws ([`crate::MAX_SAMPLES`]).
+    #[error(
+        "{count} samples asked for, but one sampler draws at most {max} (32 bytes of memory each)"
+    )]
     TooManySamples {
         /// The count asked for.
         count: usize,

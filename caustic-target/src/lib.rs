@@ -18,6 +18,10 @@
 //! every bad input is a [`TargetError`] naming the cause (and the file where there is one).
 //! Sampling is deterministic for a seed, on any number of rayon threads.
 //!
+//! Memory is bounded up front: an image file may declare at most [`MAX_PIXELS`] pixels
+//! (checked from its header, for PNG, JPEG and EXR alike, before any pixel is decoded), and
+//! one [`Sampler`] draws at most [`MAX_SAMPLES`] samples.
+//!
 //! ```
 //! use caustic_target::{Align, Canvas, Distribution2D, Sampler, Shape};
 //! // a drawn target, its distribution, and 2000 stratified samples in the unit frame
@@ -46,8 +50,10 @@ pub use align::{Affine2, Align, Alignment, Spread};
 pub use distribution::{Distribution2D, Frame, ONE_MINUS_EPSILON};
 pub use draw::{Canvas, DEJAVU_SANS_BOLD, MAX_CANVAS_SIDE, Shape};
 pub use error::{Side, TargetError};
-pub use luma::{Alpha, Encoding, LoadOptions, LumaImage, REC709, linear_to_srgb, srgb_to_linear};
-pub use sampler::{Sampler, Strata};
+pub use luma::{
+    Alpha, Encoding, LoadOptions, LumaImage, MAX_PIXELS, REC709, linear_to_srgb, srgb_to_linear,
+};
+pub use sampler::{MAX_SAMPLES, Sampler, Strata};
 
 /// A point of the plane.
 pub type Point = [f64; 2];

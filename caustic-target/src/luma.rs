@@ -8,6 +8,19 @@ use image::{DynamicImage, ImageFormat};
 
 use crate::TargetError;
 
+/// The most pixels (width × height) an image file may declare: 2²⁹ = 536 870 912, about
+/// 23 170². [`LumaImage::load`] and [`LumaImage::decode`] read the declared size from the
+/// header of every format (PNG, JPEG, OpenEXR) and return [`TargetError::TooLarge`] above it,
+/// before any pixel is allocated, so a header that claims more than the file holds cannot
+/// exhaust memory. A loaded image holds 8 bytes per pixel (f64) and its
+/// [`crate::Distribution2D`] about as much again, so the largest image needs roughly 9 GB;
+/// a 20000 × 20000 image (4·10⁸ pixels) is within the limit.
+pub const MAX_PIXELS: usize = 1 << 29;
+
+/// The decoders' working memory for an image of [`MAX_PIXELS`] pixels: 16-bit RGBA, 8 bytes
+/// a pixel (the `image` crate's default of 512 MiB would refuse legitimate large images).
+const MAX_DECODE_BYTES: u64 = MAX_PIXELS as u64 * 8;
+
 /// Rec. 709 / sRGB luminance weights for linear R, G, B.
 pub const REC709: [f64; 3] = [0.2126, 0.7152, 0.0722];
 
@@ -235,7 +248,12 @@ impl LumaImage {
     /// 8/16-bit gray, gray+alpha, RGB and RGBA are converted to linear Rec. 709 luminance
     /// ([`REC709`]) after sRGB decoding (unless [`Encoding::Linear`]); alpha follows
     /// [`Alpha`]. EXR is read as linear: channels R, G, B (luminance by [`REC709`]), else Y,
-    /// else a single channel of any name; A multiplies when present. Errors name the path.
+    /// else a single channel of any name; A multiplies when present. An EXR whose only
+    /// channel is A (an alpha mask) is read as white with coverage A, so the value is A
+    /// itself (not A²); with [`Alpha::Ignore`] such a file has no color left and is
+    /// [`TargetError::Unsupported`]. A declared size above [`MAX_PIXELS`] is
+    /// [`TargetError::TooLarge`], found from the header before any pixel is read. Errors
+    /// name the path.
     pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Self, TargetError> {
         let path = path.as_ref();
         let bytes = std::fs::read(path).map_err(|e| TargetError::Io {
@@ -329,12 +347,20 @@ fn decode_impl(
             magic: bytes.iter().take(8).copied().collect(),
         });
     };
-    let img =
-        image::load_from_memory_with_format(bytes, format).map_err(|e| TargetError::Decode {
-            path: owned(),
-            format: name,
-            message: e.to_string(),
-        })?;
+    let decode_err = |e: image::ImageError| TargetError::Decode {
+        path: owned(),
+        format: name,
+        message: e.to_string(),
+    };
+    let reader = || image::ImageReader::with_format(Cursor::new(bytes), format);
+    // the declared size first, so that no pixel is allocated for an absurd header
+    let (dw, dh) = reader().into_dimensions().map_err(decode_err)?;
+    check_declared(dw as usize, dh as usize, name, path)?;
+    let mut reader = reader();
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    reader.limits(limits);
+    let img = reader.decode().map_err(decode_err)?;
     let (w, h) = (img.width() as usize, img.height() as usize);
     let data = dynamic_to_luma(&img, options).ok_or_else(|| TargetError::Unsupported {
         path: owned(),
@@ -342,6 +368,25 @@ fn decode_impl(
         message: format!("pixel layout {:?} is not gray, RGB or RGBA", img.color()),
     })?;
     LumaImage::checked(w, h, data, path)
+}
+
+/// [`TargetError::TooLarge`] when a header declares more than [`MAX_PIXELS`] pixels.
+fn check_declared(
+    width: usize,
+    height: usize,
+    format: &'static str,
+    path: Option<&Path>,
+) -> Result<(), TargetError> {
+    if width.checked_mul(height).is_none_or(|n| n > MAX_PIXELS) {
+        return Err(TargetError::TooLarge {
+            path: path.map(Path::to_path_buf),
+            format,
+            width,
+            height,
+            max: MAX_PIXELS,
+        });
+    }
+    Ok(())
 }
 
 /// Luminance of one pixel from channel values already in linear light.
@@ -412,6 +457,23 @@ fn decode_exr(
         format: "OpenEXR",
         message,
     };
+    let decode_err = |e: exr::error::Error| TargetError::Decode {
+        path: owned(),
+        format: "OpenEXR",
+        message: e.to_string(),
+    };
+    // the headers alone first: a declared data window larger than the file holds must not
+    // reach the pixel allocation
+    let meta =
+        exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false).map_err(decode_err)?;
+    for header in meta.headers.iter() {
+        check_declared(
+            header.layer_size.width(),
+            header.layer_size.height(),
+            "OpenEXR",
+            path,
+        )?;
+    }
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
@@ -419,11 +481,7 @@ fn decode_exr(
         .first_valid_layer()
         .all_attributes()
         .from_buffered(Cursor::new(bytes))
-        .map_err(|e| TargetError::Decode {
-            path: owned(),
-            format: "OpenEXR",
-            message: e.to_string(),
-        })?;
+        .map_err(decode_err)?;
     let layer = &image.layer_data;
     let (w, h) = (layer.size.width(), layer.size.height());
     let n = w.saturating_mul(h);
@@ -452,6 +510,17 @@ fn decode_exr(
             (0..n).map(|i| luma_of([r[i], g[i], b[i]])).collect()
         }
         (_, _, _, Some(y)) => values(y)?,
+        // an alpha mask alone: white with coverage A, so the light is A (multiplying by A
+        // again below would square it)
+        _ if channels.len() == 1 && find("A").is_some() => {
+            if options.alpha == Alpha::Ignore {
+                return Err(unsupported(
+                    "the only channel is A (alpha), and alpha is ignored: no color channel to read"
+                        .to_string(),
+                ));
+            }
+            return LumaImage::checked(w, h, values(&channels[0])?, path);
+        }
         _ if channels.len() == 1 => values(&channels[0])?,
         _ => {
             let names: Vec<String> = channels.iter().map(|c| c.name.to_string()).collect();

@@ -24,6 +24,11 @@ use crate::{Distribution2D, TargetError};
 /// chunks of this many, so no result depends on the thread count.
 const CHUNK: usize = 8192;
 
+/// The most samples one [`Sampler`] draws: 2²⁷ = 134 217 728. A draw holds two buffers of
+/// 16 bytes a sample (the processing order and the output), so the largest draw needs about
+/// 4.3 GB; more is [`TargetError::TooManySamples`], reported before anything is allocated.
+pub const MAX_SAMPLES: usize = 1 << 27;
+
 /// Inverse-CDF sampling with the same ξ for every frame.
 ///
 /// ξ come from `ChaCha8Rng::seed_from_u64(seed)` at fixed stream positions, so the same seed
@@ -47,7 +52,7 @@ const CHUNK: usize = 8192;
 /// Frame coherence (paper §7): [`Sampler::sample_frames`] pushes the same ξ through every
 /// frame's distribution, so sample i of frame k and of frame k + 1 come from the same ξ_i.
 ///
-/// Defaults: seed 0, no stratification. At most `u32::MAX` samples.
+/// Defaults: seed 0, no stratification. At most [`MAX_SAMPLES`] samples.
 ///
 /// ```
 /// use caustic_target::{Distribution2D, LumaImage, Sampler};
@@ -136,7 +141,7 @@ impl PartialEq for Sampler {
 
 impl Sampler {
     /// A sampler of `count` points, seed 0, no stratification. A count of 0 (or above
-    /// `u32::MAX`) is reported when sampling.
+    /// [`MAX_SAMPLES`]) is reported when sampling.
     pub fn new(count: usize) -> Self {
         Self {
             count,
@@ -170,10 +175,10 @@ impl Sampler {
         if self.count == 0 {
             return Err(TargetError::ZeroCount);
         }
-        if u32::try_from(self.count).is_err() {
+        if self.count > MAX_SAMPLES {
             return Err(TargetError::TooManySamples {
                 count: self.count,
-                max: u32::MAX as usize,
+                max: MAX_SAMPLES,
             });
         }
         Ok(self.layout.get_or_init(|| {

@@ -177,6 +177,19 @@ fn text_errors_are_typed() {
     ));
     // CRLF line ends are accepted
     assert!(c.text("A\r\nB").is_ok());
+    // text so long that, fitted, it covers no pixel: said so, not "every pixel is zero"
+    let long = "W".repeat(5000);
+    let e = c.text(&long).unwrap_err();
+    assert_eq!(
+        e,
+        TargetError::TextTooSmall {
+            chars: 5000,
+            lines: 1,
+            width: 64,
+            height: 64
+        }
+    );
+    assert!(e.to_string().contains("too long for a 64×64 canvas"), "{e}");
 }
 
 #[test]

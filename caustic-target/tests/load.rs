@@ -4,7 +4,8 @@
 mod common;
 
 use caustic_target::{
-    Alpha, Encoding, LoadOptions, LumaImage, REC709, TargetError, linear_to_srgb, srgb_to_linear,
+    Alpha, Encoding, LoadOptions, LumaImage, MAX_PIXELS, REC709, TargetError, linear_to_srgb,
+    srgb_to_linear,
 };
 use common::temp_dir;
 use image::{ImageBuffer, Luma, LumaA, Rgb, Rgba};
@@ -476,4 +477,171 @@ fn write_to_a_missing_folder_is_write_error() {
         img.save_exr(path.with_extension("exr")),
         Err(TargetError::Write { .. })
     ));
+}
+
+/// An uncompressed scan-line EXR of float channels, written byte by byte (the layout of
+/// /tmp/cli-audit/make_inputs.py), with a data window that may declare more than it holds.
+/// `pixels[y][x][c]` is channel `names[c]`; the names must be sorted.
+fn raw_exr(pixels: &[Vec<Vec<f32>>], names: &[&str], declared: Option<[i32; 4]>) -> Vec<u8> {
+    let (h, w) = (pixels.len(), pixels[0].len());
+    let attr = |name: &str, ty: &str, data: &[u8]| {
+        let mut v = Vec::new();
+        v.extend_from_slice(name.as_bytes());
+        v.push(0);
+        v.extend_from_slice(ty.as_bytes());
+        v.push(0);
+        v.extend_from_slice(&(data.len() as i32).to_le_bytes());
+        v.extend_from_slice(data);
+        v
+    };
+    let mut chl = Vec::new();
+    for n in names {
+        chl.extend_from_slice(n.as_bytes());
+        chl.push(0);
+        chl.extend_from_slice(&2i32.to_le_bytes()); // FLOAT
+        chl.extend_from_slice(&[0, 0, 0, 0]); // pLinear + reserved
+        chl.extend_from_slice(&1i32.to_le_bytes());
+        chl.extend_from_slice(&1i32.to_le_bytes());
+    }
+    chl.push(0);
+    let dw = declared.unwrap_or([0, 0, w as i32 - 1, h as i32 - 1]);
+    let box2i: Vec<u8> = dw.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let mut hdr = vec![0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0];
+    hdr.extend(attr("channels", "chlist", &chl));
+    hdr.extend(attr("compression", "compression", &[0]));
+    hdr.extend(attr("dataWindow", "box2i", &box2i));
+    hdr.extend(attr("displayWindow", "box2i", &box2i));
+    hdr.extend(attr("lineOrder", "lineOrder", &[0]));
+    hdr.extend(attr("pixelAspectRatio", "float", &1f32.to_le_bytes()));
+    hdr.extend(attr("screenWindowCenter", "v2f", &[0; 8]));
+    hdr.extend(attr("screenWindowWidth", "float", &1f32.to_le_bytes()));
+    hdr.push(0);
+    let mut pos = hdr.len() + 8 * h;
+    let (mut offsets, mut blocks) = (Vec::new(), Vec::new());
+    for (y, row) in pixels.iter().enumerate() {
+        let mut d = Vec::new();
+        for c in 0..names.len() {
+            for px in row {
+                d.extend_from_slice(&px[c].to_le_bytes());
+            }
+        }
+        offsets.extend_from_slice(&(pos as u64).to_le_bytes());
+        blocks.extend_from_slice(&(y as i32).to_le_bytes());
+        blocks.extend_from_slice(&(d.len() as i32).to_le_bytes());
+        blocks.extend_from_slice(&d);
+        pos += 8 + d.len();
+    }
+    hdr.extend(offsets);
+    hdr.extend(blocks);
+    hdr
+}
+
+#[test]
+fn exr_declaring_more_pixels_than_allowed_is_rejected_before_reading_them() {
+    // 32×32 pixels in the file, 100000×100000 declared: reading the pixels would allocate
+    // 40 GB and abort
+    let disk: Vec<Vec<Vec<f32>>> = (0..32)
+        .map(|y: i32| {
+            (0..32)
+                .map(|x: i32| vec![f32::from(u8::from((x - 16).pow(2) + (y - 16).pow(2) < 100)); 3])
+                .collect()
+        })
+        .collect();
+    let bytes = raw_exr(&disk, &["B", "G", "R"], Some([0, 0, 99_999, 99_999]));
+    let e = expect_err(LumaImage::decode(&bytes, &LoadOptions::new()));
+    assert_eq!(
+        e,
+        TargetError::TooLarge {
+            path: None,
+            format: "OpenEXR",
+            width: 100_000,
+            height: 100_000,
+            max: MAX_PIXELS,
+        }
+    );
+    assert!(e.to_string().contains("100000×100000"), "{e}");
+    // the same file with its true window reads
+    let img = LumaImage::decode(&raw_exr(&disk, &["B", "G", "R"], None), &LoadOptions::new());
+    assert_eq!(img.unwrap().width(), 32);
+    // and a window just above the limit (one row more than 2²⁹ / 2¹⁵ rows) is too large
+    let rows = (MAX_PIXELS >> 15) as i32;
+    let bytes = raw_exr(&disk, &["B", "G", "R"], Some([0, 0, (1 << 15) - 1, rows]));
+    assert!(matches!(
+        LumaImage::decode(&bytes, &LoadOptions::new()),
+        Err(TargetError::TooLarge { .. })
+    ));
+}
+
+/// The CRC-32 of PNG chunks (ISO 3309).
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 == 1 {
+                0xedb8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+#[test]
+fn png_declaring_more_pixels_than_allowed_is_too_large() {
+    use image::ImageEncoder;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&[255], 1, 1, image::ExtendedColorType::L8)
+        .unwrap();
+    // IHDR: length (4), type (4), width, height at bytes 16..24, CRC over type + data
+    png[16..20].copy_from_slice(&100_000u32.to_be_bytes());
+    png[20..24].copy_from_slice(&100_000u32.to_be_bytes());
+    let crc = crc32(&png[12..29]);
+    png[29..33].copy_from_slice(&crc.to_be_bytes());
+    let e = expect_err(LumaImage::decode(&png, &LoadOptions::new()));
+    assert!(
+        matches!(
+            e,
+            TargetError::TooLarge {
+                format: "PNG",
+                width: 100_000,
+                height: 100_000,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn exr_with_only_an_alpha_channel_reads_alpha_as_the_value() {
+    // 0.5 and 1.0: the brighter pixel holds 2/3 of the light, not 0.8 (A²)
+    let px = vec![vec![vec![0.5f32], vec![1.0]]];
+    let bytes = raw_exr(&px, &["A"], None);
+    let img = LumaImage::decode(&bytes, &LoadOptions::new()).unwrap();
+    assert_eq!(img.data(), &[0.5, 1.0]);
+    // the same as a Y channel
+    let y = LumaImage::decode(&raw_exr(&px, &["Y"], None), &LoadOptions::new()).unwrap();
+    assert_eq!(img, y);
+    // ignoring alpha leaves no color
+    let e = expect_err(LumaImage::decode(
+        &bytes,
+        &LoadOptions::new().alpha(Alpha::Ignore),
+    ));
+    assert!(
+        matches!(
+            &e,
+            TargetError::Unsupported {
+                format: "OpenEXR",
+                ..
+            }
+        ) && e.to_string().contains("only channel is A"),
+        "{e}"
+    );
+    // Y with A still multiplies
+    let px = vec![vec![vec![0.5f32, 2.0], vec![0.5, 4.0]]];
+    let img = LumaImage::decode(&raw_exr(&px, &["A", "Y"], None), &LoadOptions::new()).unwrap();
+    assert_eq!(img.data(), &[1.0, 2.0]);
 }

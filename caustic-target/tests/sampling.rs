@@ -3,7 +3,9 @@
 
 mod common;
 
-use caustic_target::{Canvas, Distribution2D, Frame, LumaImage, Sampler, Strata, TargetError};
+use caustic_target::{
+    Canvas, Distribution2D, Frame, LumaImage, MAX_SAMPLES, Sampler, Strata, TargetError,
+};
 use common::{chi2, chi2_critical, fixture};
 use proptest::prelude::*;
 
@@ -563,14 +565,15 @@ fn bad_counts_and_frames_are_errors() {
         Err(TargetError::NoFrames)
     );
     assert_eq!(Distribution2D::frames(&[]), Err(TargetError::NoFrames));
-    let too_many = u32::MAX as usize + 1;
-    assert_eq!(
-        Sampler::new(too_many).sample(&d),
-        Err(TargetError::TooManySamples {
+    // the cap is checked before any buffer is allocated: u32::MAX samples would need 137 GB
+    for too_many in [MAX_SAMPLES + 1, u32::MAX as usize, u32::MAX as usize + 1] {
+        let want = TargetError::TooManySamples {
             count: too_many,
-            max: u32::MAX as usize
-        })
-    );
+            max: MAX_SAMPLES,
+        };
+        assert_eq!(Sampler::new(too_many).sample(&d), Err(want.clone()));
+        assert_eq!(Sampler::new(too_many).xi().map(|x| x.len()), Err(want));
+    }
     let other = Distribution2D::new(&LumaImage::new(2, 2, vec![1.0; 4]).unwrap());
     let e = Sampler::new(5)
         .sample_frames(&[d.clone(), d.clone(), other])

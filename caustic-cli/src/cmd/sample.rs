@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use caustic_target::{Distribution2D, Frame, LoadOptions, LumaImage, Sampler, TargetError};
+use caustic_target::{
+    Distribution2D, Frame, LoadOptions, LumaImage, MAX_SAMPLES, Sampler, TargetError,
+};
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
@@ -45,11 +47,12 @@ pub struct SampleArgs {
     /// Target image: PNG, JPEG or OpenEXR (recognized by content).
     #[arg(long, value_name = "T")]
     pub image: PathBuf,
-    /// Number of samples N (at least 1).
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    /// Number of samples N, from 1 to 134217728 (2²⁷, caustic_target::MAX_SAMPLES: a draw
+    /// takes 32 bytes of memory a sample, so the largest needs about 4.3 GB).
+    #[arg(long, value_name = "N", value_parser = count, allow_hyphen_values = true)]
     pub count: usize,
-    /// Seed of ξ.
-    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    /// Seed of ξ, a whole number from 0 to 2⁶⁴ − 1.
+    #[arg(long, default_value_t = 0, value_parser = seed, allow_hyphen_values = true)]
     pub seed: u64,
     /// Coordinates of the samples.
     #[arg(long, value_enum, default_value_t)]
@@ -61,12 +64,39 @@ pub struct SampleArgs {
     /// always linear).
     #[arg(long)]
     pub linear: bool,
-    /// Output: float64 (N, 2) .npy.
+    /// Output: float64 (N, 2) .npy, or comma-separated x,y rows for a .csv name.
     #[arg(long, value_name = "B")]
     pub out: Option<PathBuf>,
     /// Print one JSON object with the result on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A whole-number flag value in `range` (as the message words it). Hyphen values reach this
+/// parser (`-1`, `-1e3`), so a negative or fractional number is reported as out of range
+/// instead of as an unknown flag.
+fn whole(s: &str, range: &str) -> Result<u64, String> {
+    let range = format!("must be a whole number from {range}");
+    match s.trim().parse::<u64>() {
+        Ok(v) => Ok(v),
+        Err(_) if s.trim().parse::<f64>().is_ok() => Err(range),
+        Err(_) => Err(format!(
+            "'{}' is not a number ({range})",
+            s.escape_default()
+        )),
+    }
+}
+
+/// `--count`: a whole number (0 and counts above [`MAX_SAMPLES`] are refused by [`run`], with
+/// their own messages).
+fn count(s: &str) -> Result<usize, String> {
+    let v = whole(s, &format!("1 to {MAX_SAMPLES}"))?;
+    Ok(usize::try_from(v).unwrap_or(usize::MAX))
+}
+
+/// `--seed`: any u64.
+fn seed(s: &str) -> Result<u64, String> {
+    whole(s, &format!("0 to {}", u64::MAX))
 }
 
 /// Turn a loading error into one line naming the image (the library's message already
@@ -90,6 +120,12 @@ pub fn run(args: &SampleArgs) -> CliResult<()> {
             "--count 0: ask for at least one sample".to_string(),
         ));
     }
+    if args.count > MAX_SAMPLES {
+        return Err(CliError::msg(format!(
+            "--count {} is too large: one draw holds at most {MAX_SAMPLES} samples (32 bytes of memory each)",
+            args.count
+        )));
+    }
     if let Some(out) = &args.out {
         check_output(out)?;
     }
@@ -109,8 +145,7 @@ pub fn run(args: &SampleArgs) -> CliResult<()> {
             other => explain_image(other, &args.image),
         })?;
     if let Some(out) = &args.out {
-        let flat: Vec<f64> = points.iter().flatten().copied().collect();
-        write_npy_f64(out, points.len(), 2, &flat)?;
+        write_npy_f64(out, points.len(), 2, points.as_flattened())?;
     }
     let seconds = start.elapsed().as_secs_f64();
     let bounds = dist.bounds();

@@ -8,7 +8,7 @@ use caustic_target::{Canvas, MAX_CANVAS_SIDE, Shape};
 use clap::{ArgGroup, Args, ValueEnum};
 
 use crate::error::{CliError, CliResult};
-use crate::io::{check_output, write_png_gray16};
+use crate::io::{check_output_dir, write_png_gray16};
 
 /// Built-in shapes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -86,7 +86,7 @@ pub fn run(args: &TargetArgs) -> CliResult<()> {
             "the target is written as PNG: give the output a .png name",
         ));
     }
-    check_output(&args.out)?;
+    check_output_dir(&args.out)?;
     let start = Instant::now();
     let (w, h) = args.size;
     let canvas = Canvas::new(w, h);
