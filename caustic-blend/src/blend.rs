@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use caustic_assign::{AssignInfo, Assigner, Greedy};
-use caustic_rbf::{ThinPlateSpline, Tps};
+use caustic_rbf::{RbfError, ThinPlateSpline, Tps};
 use caustic_refine::{
     Bidirectional, FarthestClosest, InverseCdf, Matching, RandomPermutation, Refiner,
 };
@@ -217,7 +217,18 @@ impl Blend {
         let t = Instant::now();
         let perm = assignment.perm;
         let values: Vec<Point> = perm.iter().map(|&j| targets[j]).collect();
-        let spline = Tps::new().smoothing(p.smoothing).fit(&centers, &values)?;
+        let spline = Tps::new()
+            .smoothing(p.smoothing)
+            .fit(&centers, &values)
+            .map_err(|e| match e {
+                RbfError::Collinear { .. } => BlendError::DegenerateSource {
+                    shape: "all lie on one line",
+                },
+                RbfError::OnConic { .. } => BlendError::DegenerateSource {
+                    shape: "all lie on one conic",
+                },
+                e => BlendError::Spline(e),
+            })?;
         info.seconds_fit = t.elapsed().as_secs_f64();
         info.fit_rms = fit_rms(&spline, &centers, &values)?;
         Ok(SubsetFit {
@@ -538,6 +549,10 @@ fn align(
     source: &[Point],
     target: &Target,
 ) -> Result<(Affine2, Affine2), BlendError> {
+    crate::photons::check_extent(source, What::Source)?;
+    if let KeyFrame::Points { points, .. } = target.key_frame(0)? {
+        crate::photons::check_extent(points, What::Target)?;
+    }
     let sa = Spread::of(source, Side::Source)?;
     let sb = target.spread(0)?;
     let mut al = Align::new().angle(params.angle);

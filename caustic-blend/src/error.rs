@@ -4,6 +4,25 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+/// The largest coordinate magnitude of a point the blend accepts: beyond it squared
+/// distances (and the spread σ²) overflow f64. The same bound as
+/// [`caustic_refine::MAX_COORDINATE`].
+pub const MAX_COORDINATE: f64 = caustic_refine::MAX_COORDINATE;
+
+/// The smallest extent (the longer side of the bounding box) a source or target point set
+/// may have: below it squared distances underflow, and the spread σ² is zero.
+pub const MIN_EXTENT: f64 = 1e-150;
+
+/// A number for a message: plain when short, else in exponent form (`1e300`), so that no
+/// message spells out hundreds of digits.
+pub(crate) fn num(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Which input an error refers to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum What {
@@ -47,7 +66,7 @@ pub enum BlendError {
         name: &'static str,
     },
     /// A coordinate is NaN or infinite.
-    #[error("{what} {index} has a non-finite position ({x:?}, {y:?})")]
+    #[error("{what} {index} has a non-finite position ({}, {})", num(*x), num(*y))]
     NonFinite {
         /// Which input.
         what: What,
@@ -58,8 +77,54 @@ pub enum BlendError {
         /// y coordinate.
         y: f64,
     },
+    /// A coordinate of magnitude above [`MAX_COORDINATE`]: squared distances would overflow.
+    #[error(
+        "{what} {index} = ({}, {}) has a coordinate of magnitude above {} (squared distances would overflow)",
+        num(*x), num(*y), num(MAX_COORDINATE)
+    )]
+    OutOfRange {
+        /// Which input.
+        what: What,
+        /// Index of the point.
+        index: usize,
+        /// x coordinate.
+        x: f64,
+        /// y coordinate.
+        y: f64,
+    },
+    /// Every point of a set is at one position: there is no spread to align or fit.
+    #[error("all {what} coincide at ({}, {}): there is no spread to align", num(*x), num(*y))]
+    Coincident {
+        /// Which input.
+        what: What,
+        /// x of the shared position.
+        x: f64,
+        /// y of the shared position.
+        y: f64,
+    },
+    /// The points span less than [`MIN_EXTENT`]: squared distances underflow.
+    #[error(
+        "the {what} span only {:.3e} (below {}, squared distances underflow): rescale them",
+        extent,
+        num(MIN_EXTENT)
+    )]
+    TinyExtent {
+        /// Which input.
+        what: What,
+        /// The longer side of the bounding box.
+        extent: f64,
+    },
+    /// The source positions picked for the subset spline all lie on one line or one conic,
+    /// so the spline's polynomial part is not determined.
+    #[error(
+        "the source points {shape}, so the subset spline (paper §5.2) is not determined: it needs points in general position"
+    )]
+    DegenerateSource {
+        /// `"all lie on one line"` or `"all lie on one conic"`.
+        shape: &'static str,
+    },
     /// A flux, colour channel or weight is negative, NaN or infinite.
-    #[error("{what} {index} has {name} {value}: it must be finite and non-negative")]
+    #[error("{what} {index} has {name} {}: it must be finite and non-negative", num(*value))]
     BadFlux {
         /// Which input.
         what: What,
@@ -79,7 +144,7 @@ pub enum BlendError {
         name: &'static str,
     },
     /// A parameter outside its range.
-    #[error("{name} = {value} is invalid: {expected}")]
+    #[error("{name} = {} is invalid: {expected}", num(*value))]
     BadParameter {
         /// Parameter name.
         name: &'static str,
@@ -89,7 +154,7 @@ pub enum BlendError {
         expected: &'static str,
     },
     /// A blend time outside [0, 1].
-    #[error("t = {0} is outside [0, 1]")]
+    #[error("t = {} is outside [0, 1]", num(*.0))]
     BadTime(f64),
     /// Too few distinct source positions for the subset spline (it needs 6).
     #[error(
@@ -170,4 +235,49 @@ pub enum BlendError {
         /// The encoder's or the operating system's message.
         message: String,
     },
+}
+
+impl BlendError {
+    /// The input an error is about, when it is about one: [`What::Source`] for the photons
+    /// the blend was built from (their positions, fluxes, distinct count, the subset
+    /// spline on them, the source side of the alignment), [`What::Photons`] for one
+    /// iteration's photons, [`What::Target`] for the target (its points, weights, image,
+    /// key frames, the target side of the alignment), [`What::Frame`] for a frame. `None`
+    /// for parameters, the solvers and I/O.
+    ///
+    /// ```
+    /// use caustic_blend::{BlendError, What};
+    /// assert_eq!(BlendError::Empty(What::Target).input(), Some(What::Target));
+    /// assert_eq!(BlendError::BadTime(2.0).input(), None);
+    /// ```
+    pub fn input(&self) -> Option<What> {
+        use caustic_target::{Side, TargetError};
+        match self {
+            BlendError::Empty(w) | BlendError::MissingIds(w) => Some(*w),
+            BlendError::LengthMismatch { what, .. }
+            | BlendError::NonFinite { what, .. }
+            | BlendError::OutOfRange { what, .. }
+            | BlendError::Coincident { what, .. }
+            | BlendError::TinyExtent { what, .. }
+            | BlendError::BadFlux { what, .. }
+            | BlendError::ZeroFlux { what, .. } => Some(*what),
+            BlendError::TooFewDistinct { .. }
+            | BlendError::DegenerateSource { .. }
+            | BlendError::Spline(_)
+            | BlendError::UnknownId(_) => Some(What::Source),
+            BlendError::BadTarget(_) | BlendError::KeyFrame { .. } | BlendError::DuplicateId(_) => {
+                Some(What::Target)
+            }
+            BlendError::Target(e) => match e {
+                TargetError::EmptyPoints(Side::Source)
+                | TargetError::NonFinitePoint {
+                    side: Side::Source, ..
+                }
+                | TargetError::DegenerateSpread(Side::Source) => Some(What::Source),
+                TargetError::BadAffine(_) => None,
+                _ => Some(What::Target),
+            },
+            _ => None,
+        }
+    }
 }

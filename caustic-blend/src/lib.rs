@@ -76,7 +76,7 @@ mod target;
 pub use blend::{Blend, BuildInfo, Frame, FrameMetrics, Iteration, IterationInfo, Link};
 #[cfg(feature = "sppm")]
 pub use editor::{BlendEditor, MIN_PHOTONS};
-pub use error::{BlendError, What};
+pub use error::{BlendError, MAX_COORDINATE, MIN_EXTENT, What};
 pub use method::{AssignMethod, RefineMethod};
 pub use metrics::Structure;
 pub use multi::{MultiBlend, MultiIteration};

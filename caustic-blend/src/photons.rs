@@ -159,7 +159,7 @@ impl Photons {
     }
 }
 
-/// Non-empty and finite.
+/// Non-empty, finite, and within [`crate::MAX_COORDINATE`].
 pub(crate) fn validate_points(points: &[Point], what: What) -> Result<(), BlendError> {
     if points.is_empty() {
         return Err(BlendError::Empty(what));
@@ -175,6 +175,43 @@ pub(crate) fn validate_points(points: &[Point], what: What) -> Result<(), BlendE
             x: p[0],
             y: p[1],
         });
+    }
+    if let Some((index, p)) = points
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p[0].abs() > crate::MAX_COORDINATE || p[1].abs() > crate::MAX_COORDINATE)
+    {
+        return Err(BlendError::OutOfRange {
+            what,
+            index,
+            x: p[0],
+            y: p[1],
+        });
+    }
+    Ok(())
+}
+
+/// A point set with room to align: not all at one position, and spanning at least
+/// [`crate::MIN_EXTENT`] (checked after [`validate_points`]).
+pub(crate) fn check_extent(points: &[Point], what: What) -> Result<(), BlendError> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    if extent == 0.0 {
+        let p = points.first().copied().unwrap_or([0.0; 2]);
+        return Err(BlendError::Coincident {
+            what,
+            x: p[0],
+            y: p[1],
+        });
+    }
+    if extent < crate::MIN_EXTENT {
+        return Err(BlendError::TinyExtent { what, extent });
     }
     Ok(())
 }

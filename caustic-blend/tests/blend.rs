@@ -669,9 +669,14 @@ fn bad_inputs_are_typed_errors() {
             needed: 6
         }
     ));
-    // subset centers on one line: the spline names the cause
+    // subset centers on one line: the error says the source is collinear
     let line = Photons::new((0..100).map(|k| [k as f64, 2.0 * k as f64]).collect());
-    assert!(matches!(build(&line, star(), p), BlendError::Spline(_)));
+    assert!(matches!(
+        build(&line, star(), p),
+        BlendError::DegenerateSource {
+            shape: "all lie on one line"
+        }
+    ));
 
     // targets
     assert!(matches!(
@@ -717,7 +722,13 @@ fn bad_inputs_are_typed_errors() {
         Err(BlendError::ZeroFlux { .. })
     ));
     let same = Target::points(vec![[1.0, 1.0]; 50]).unwrap();
-    assert!(matches!(build(&ok, same, p), BlendError::Target(_)));
+    assert!(matches!(
+        build(&ok, same, p),
+        BlendError::Coincident {
+            what: What::Target,
+            ..
+        }
+    ));
     assert!(
         LumaImage::new(4, 4, vec![0.0; 16]).is_err(),
         "an all-black target never gets here"

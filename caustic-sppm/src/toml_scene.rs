@@ -98,11 +98,18 @@ impl<'t, 'i, 'c> Fields<'t, 'i, 'c> {
     }
 
     fn num(&self, key: &str, v: &Spanned<DeValue<'_>>) -> R<f64> {
-        number(v.get_ref()).ok_or_else(|| {
-            self.fail(
+        number(v.get_ref()).ok_or_else(|| match v.get_ref() {
+            DeValue::Integer(i) => self.fail(
                 &v.span(),
-                format!("{key} must be a number, not {}", v.get_ref().type_str()),
-            )
+                format!(
+                    "{key}: the integer {} is out of range (integers must fit in 64 bits; write a float such as 1e20)",
+                    i.as_str()
+                ),
+            ),
+            other => self.fail(
+                &v.span(),
+                format!("{key} must be a number, not {}", other.type_str()),
+            ),
         })
     }
     fn opt_f64(&mut self, key: &'static str) -> R<Option<f64>> {
@@ -117,19 +124,29 @@ impl<'t, 'i, 'c> Fields<'t, 'i, 'c> {
     fn opt_usize(&mut self, key: &'static str) -> R<Option<usize>> {
         match self.entry(key) {
             None => Ok(None),
-            Some((v, _)) => match v.get_ref() {
-                DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
-                    .ok()
-                    .filter(|&x| x >= 0)
-                    .map(|x| Some(x as usize))
-                    .ok_or_else(|| {
-                        self.fail(&v.span(), format!("{key} must be a non-negative integer"))
-                    }),
-                other => Err(self.fail(
-                    &v.span(),
-                    format!("{key} must be an integer, not {}", other.type_str()),
-                )),
-            },
+            Some((v, _)) => {
+                match v.get_ref() {
+                    DeValue::Integer(i) => {
+                        match i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()) {
+                            Ok(x) if x >= 0 => Ok(Some(x as usize)),
+                            Ok(_) => Err(self
+                                .fail(&v.span(), format!("{key} must be a non-negative integer"))),
+                            Err(_) => Err(self.fail(
+                                &v.span(),
+                                format!(
+                                    "{key}: the integer {} is out of range (at most {})",
+                                    i.as_str(),
+                                    i64::MAX
+                                ),
+                            )),
+                        }
+                    }
+                    other => Err(self.fail(
+                        &v.span(),
+                        format!("{key} must be an integer, not {}", other.type_str()),
+                    )),
+                }
+            }
         }
     }
     fn opt_vec3(&mut self, key: &'static str) -> R<Option<[f64; 3]>> {
@@ -303,6 +320,12 @@ fn parse_root(ctx: &Ctx<'_>, root: &Spanned<DeValue<'_>>) -> R<Scene> {
         }
         if let Err(SppmError::BadOption { name, reason }) = options.validate() {
             return Err(r.fail(&r.key_span(name), format!("{name} {reason}")));
+        }
+        if options.photons == 0 {
+            return Err(r.fail(
+                &r.key_span("photons"),
+                "photons must be >= 1 (photons emitted per iteration)",
+            ));
         }
         r.finish()?;
     }
@@ -649,4 +672,56 @@ fn parse_light(f: &mut Fields<'_, '_, '_>, kind: &str) -> R<Light> {
             ));
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CAMERA: &str = "[camera]\nposition = [0, -4, 2]\nlook_at = [0, 0, 0]\nfov = 40\n";
+    const LIGHT: &str =
+        "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, -1]\nirradiance = 1.0\n";
+
+    fn parse(text: &str) -> Result<Scene, SppmError> {
+        Scene::from_toml_str(text, "s.toml", ".")
+    }
+
+    #[test]
+    fn integers_beyond_i64_are_out_of_range_not_a_wrong_type() {
+        let text =
+            "[camera]\nposition = [0, -4, 99999999999999999999]\nlook_at = [0, 0, 0]\nfov = 40\n";
+        let e = parse(&format!("{text}{LIGHT}")).unwrap_err().to_string();
+        assert!(e.starts_with("s.toml:2: camera: position"), "{e}");
+        assert!(e.contains("99999999999999999999 is out of range"), "{e}");
+        assert!(!e.contains("not integer"), "{e}");
+        let e = parse(&format!(
+            "{CAMERA}[render]\niterations = 99999999999999999999\n{LIGHT}"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("s.toml:6:") && e.contains("out of range"), "{e}");
+        let e = parse(&format!("{CAMERA}[render]\niterations = -3\n{LIGHT}"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("iterations must be a non-negative integer"),
+            "{e}"
+        );
+        // underscores are TOML digit separators
+        let s = parse(&format!("{CAMERA}[render]\nphotons = 1_000\n{LIGHT}")).unwrap();
+        assert_eq!(s.render_options().photons, 1000);
+    }
+
+    #[test]
+    fn zero_photons_per_iteration_is_rejected() {
+        let e = parse(&format!(
+            "{CAMERA}[render]\nwidth = 8\nphotons = 0\n{LIGHT}"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("s.toml:7: render: photons must be >= 1"),
+            "{e}"
+        );
+    }
 }

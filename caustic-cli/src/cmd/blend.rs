@@ -6,14 +6,33 @@ use std::time::Instant;
 
 use caustic_blend::{
     Animator, AssignMethod, Blend, BlendError, BlendParams, Photons, RefineMethod, Splatter,
-    Target, uniform_times,
+    Target, What, uniform_times,
 };
 use caustic_target::{Distribution2D, LoadOptions, LumaImage, Sampler};
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
-use crate::error::{CliError, CliResult};
+use crate::cmd::{Staging, check_frames};
+use crate::error::{CliError, CliResult, num};
 use crate::io::read_points;
+
+/// A whole number for a count or seed flag; negative values reach this parser (clap's
+/// `allow_hyphen_values`), so `-1` gets this message instead of "unexpected argument".
+pub(crate) fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
+    s.trim().parse().map_err(|_| {
+        "must be a non-negative whole number (0, 1, 2, …) that fits in 64 bits".to_string()
+    })
+}
+
+/// The frame times without `--times` or `--frames`.
+const DEFAULT_TIMES: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
+
+/// A number for a flag (negative and exponent forms such as `-1e-3` included).
+pub(crate) fn real(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse()
+        .map_err(|_| "must be a number (e.g. 0.5, -1e-3)".to_string())
+}
 
 /// Assignment of the blend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -60,33 +79,35 @@ pub struct BlendArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        allow_negative_numbers = true,
+        allow_hyphen_values = true,
+        value_parser = real,
         conflicts_with = "frames"
     )]
     pub times: Option<Vec<f64>>,
-    /// Number of frames evenly spaced over [0, 1] (instead of --times).
-    #[arg(long)]
+    /// Number of frames evenly spaced over [0, 1] (instead of --times); at most 1000, and
+    /// frames × width × height at most 2²⁸ (all frames are held in memory).
+    #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub frames: Option<usize>,
     /// Path weight w: 0 = linear paths, 1 = spline through y(a).
-    #[arg(long, default_value_t = caustic_blend::DEFAULT_W, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = caustic_blend::DEFAULT_W, allow_hyphen_values = true, value_parser = real)]
     pub w: f64,
     /// β of the subset assignment.
-    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_hyphen_values = true, value_parser = real)]
     pub beta: f64,
     /// Subset size n.
-    #[arg(long, default_value_t = caustic_blend::DEFAULT_SUBSET)]
+    #[arg(long, default_value_t = caustic_blend::DEFAULT_SUBSET, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub subset: usize,
     /// Seed of every random choice.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = whole::<u64>)]
     pub seed: u64,
     /// Photons sampled from an image source.
-    #[arg(long, default_value_t = 20_000)]
+    #[arg(long, default_value_t = 20_000, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub count: usize,
     /// Frame image size WxH.
     #[arg(long, default_value = "512x512")]
     pub size: String,
     /// Iterations (fresh target samples) averaged per frame.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub iterations: usize,
     /// Output directory: frame_000.png …, frame_000.npy …, animation.gif.
     #[arg(long, value_name = "DIR")]
@@ -148,7 +169,7 @@ fn source_photons(args: &BlendArgs) -> CliResult<Photons> {
     match set.weights {
         None => Ok(Photons::new(set.points)),
         Some(flux) => Photons::with_flux(set.points, flux)
-            .map_err(|e| CliError::file(&args.source, e.to_string())),
+            .map_err(|e| CliError::file(&args.source, describe(&e))),
     }
 }
 
@@ -161,17 +182,62 @@ fn target(args: &BlendArgs) -> CliResult<Target> {
         None => Target::points(set.points),
         Some(w) => Target::weighted_points(set.points, w),
     }
-    .map_err(|e| CliError::file(&args.target, e.to_string()))
+    .map_err(|e| CliError::file(&args.target, describe(&e)))
 }
 
+/// The problem in words for a message that already names the file (so without the
+/// library's "source photons 3" / "target points" wording).
+fn describe(e: &BlendError) -> String {
+    match e {
+        BlendError::Empty(_) => "the point set is empty".into(),
+        BlendError::NonFinite { index, x, y, .. } => format!(
+            "point {index} = ({}, {}) is not finite: coordinates must be finite",
+            num(*x),
+            num(*y)
+        ),
+        BlendError::OutOfRange { index, x, y, .. } => format!(
+            "point {index} = ({}, {}) has a coordinate of magnitude above {} (squared distances would overflow)",
+            num(*x),
+            num(*y),
+            num(caustic_blend::MAX_COORDINATE)
+        ),
+        BlendError::Coincident { x, y, .. } => format!(
+            "all points coincide at ({}, {}): there is no spread to align",
+            num(*x),
+            num(*y)
+        ),
+        BlendError::TinyExtent { extent, .. } => format!(
+            "the points span only {:.3e} (below {}, squared distances underflow): rescale them",
+            extent,
+            num(caustic_blend::MIN_EXTENT)
+        ),
+        BlendError::BadFlux {
+            index, name, value, ..
+        } => format!(
+            "point {index} has {name} {}: it must be finite and non-negative",
+            num(*value)
+        ),
+        BlendError::ZeroFlux { name, .. } => {
+            format!("every {name} is zero: there is no light to blend")
+        }
+        BlendError::LengthMismatch {
+            points,
+            values,
+            name,
+            ..
+        } => format!("{points} points but {values} {name}"),
+        // the file is named: drop the "target: " of the wrapped error
+        BlendError::Target(t) => t.to_string(),
+        other => other.to_string(),
+    }
+}
+
+/// Name the input an error is about (by the error's variant, not its words).
 fn explain(e: BlendError, args: &BlendArgs) -> CliError {
-    let text = e.to_string();
-    if text.contains("target") {
-        CliError::file(&args.target, text)
-    } else if text.contains("source") || text.contains("photon") || text.contains("flux") {
-        CliError::file(&args.source, text)
-    } else {
-        CliError::msg(text)
+    match e.input() {
+        Some(What::Source | What::Photons) => CliError::file(&args.source, describe(&e)),
+        Some(What::Target) => CliError::file(&args.target, describe(&e)),
+        _ => CliError::msg(e.to_string()),
     }
 }
 
@@ -179,13 +245,22 @@ fn explain(e: BlendError, args: &BlendArgs) -> CliError {
 pub fn run(args: &BlendArgs) -> CliResult<()> {
     let start = Instant::now();
     let (width, height) = parse_size(&args.size, "--size")?;
+    let (count, flag) = match (&args.times, args.frames) {
+        (Some(t), _) => (t.len(), "--times"),
+        (None, Some(n)) => (n, "--frames"),
+        (None, None) => (DEFAULT_TIMES.len(), "--frames"),
+    };
+    check_frames(count, width, height, flag)?;
     let times = match (&args.times, args.frames) {
         (Some(t), _) => t.clone(),
         (None, Some(n)) => uniform_times(n).map_err(|e| CliError::msg(format!("--frames: {e}")))?,
-        (None, None) => vec![0.0, 0.25, 0.5, 0.75, 1.0],
+        (None, None) => DEFAULT_TIMES.to_vec(),
     };
     if let Some(t) = times.iter().find(|t| !(0.0..=1.0).contains(*t)) {
-        return Err(CliError::msg(format!("--times: {t} is outside [0, 1]")));
+        return Err(CliError::msg(format!(
+            "--times: {} is outside [0, 1]",
+            num(*t)
+        )));
     }
     if times.is_empty() {
         return Err(CliError::msg("--times needs at least one time"));
@@ -195,7 +270,10 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
     }
     crate::cmd::assign::check_beta(args.beta)?;
     if !(0.0..=1.0).contains(&args.w) {
-        return Err(CliError::msg(format!("--w {} is outside [0, 1]", args.w)));
+        return Err(CliError::msg(format!(
+            "--w {} is outside [0, 1]",
+            num(args.w)
+        )));
     }
     if args.out.exists() && !args.out.is_dir() {
         return Err(CliError::file(&args.out, "exists and is not a directory"));
@@ -233,8 +311,16 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
         .map_err(|e| explain(e, args))?;
     let seconds_frames = t_frames.elapsed().as_secs_f64();
     let t_write = Instant::now();
-    seq.write(&args.out)
-        .map_err(|e| CliError::file(&args.out, e.to_string()))?;
+    // all files into a staging folder, moved into --out only when every one is written
+    let staging = Staging::new(&args.out)?;
+    seq.write(staging.path()).map_err(|e| match e {
+        BlendError::Write { path, message } => CliError::file(
+            staging.final_path(&path),
+            format!("cannot write: {message}"),
+        ),
+        e => CliError::file(&args.out, e.to_string()),
+    })?;
+    staging.commit(&["png", "npy"])?;
     let seconds_write = t_write.elapsed().as_secs_f64();
     if seq.build.subset != 0 && seq.build.subset < args.subset {
         eprintln!(

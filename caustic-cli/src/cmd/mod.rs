@@ -8,3 +8,207 @@ pub mod render;
 pub mod sample;
 pub mod target;
 pub mod tps;
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{CliError, CliResult};
+
+/// The most frames `blend` and `render` write in one run. Every frame is held in memory
+/// until the run ends (one exposure serves them all), so the count is bounded.
+pub const MAX_FRAMES: usize = 1000;
+
+/// The most pixels `blend` and `render` hold over all frames of one run (frames × width ×
+/// height), 2²⁸ (a few GB of rasters): e.g. 12 frames of 4096×4096, or one of 16384×16384.
+pub const MAX_FRAME_PIXELS: usize = 1 << 28;
+
+/// Refuse a frame count or total size the run could not hold in memory.
+pub(crate) fn check_frames(
+    frames: usize,
+    width: usize,
+    height: usize,
+    flag: &str,
+) -> CliResult<()> {
+    if frames > MAX_FRAMES {
+        return Err(CliError::msg(format!(
+            "{flag} {frames} is too many: at most {MAX_FRAMES} frames (all are held in memory)"
+        )));
+    }
+    let pixels = (frames as u128) * (width as u128) * (height as u128);
+    if pixels > MAX_FRAME_PIXELS as u128 {
+        return Err(CliError::msg(format!(
+            "{frames} frame{} of {width}x{height} are {pixels} pixels: at most {MAX_FRAME_PIXELS} (2^28) \
+             are held in memory (use fewer frames or a smaller --size)",
+            if frames == 1 { "" } else { "s" }
+        )));
+    }
+    Ok(())
+}
+
+/// The output folder of `blend`, `render` and `demo`, written all or nothing.
+///
+/// Every file of a run goes into a fresh hidden folder beside `DIR`; only when all of them are
+/// written does [`Staging::commit`] move them into `DIR` and delete the files an earlier run
+/// left there under this command's names (`frame_NNN.EXT` for the command's extensions, and
+/// `animation.gif`), so `DIR` never mixes two runs. Nothing else in `DIR` is touched. When the
+/// run fails (or the value is dropped uncommitted) the hidden folder is removed.
+pub(crate) struct Staging {
+    dir: PathBuf,
+    tmp: PathBuf,
+    committed: bool,
+}
+
+impl Staging {
+    /// A fresh staging folder for `dir` (which must not be a file).
+    pub(crate) fn new(dir: &Path) -> CliResult<Staging> {
+        if dir.exists() && !dir.is_dir() {
+            return Err(CliError::file(dir, "exists and is not a directory"));
+        }
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !dir.is_dir() {
+            std::fs::create_dir_all(&parent).map_err(|e| {
+                CliError::file(&parent, format!("cannot create the directory: {e}"))
+            })?;
+        }
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "out".into());
+        let pid = std::process::id();
+        for k in 0u32.. {
+            let mut tmp = parent.join(format!(".{name}.caustic-partial-{pid}-{k}"));
+            let mut made = std::fs::create_dir(&tmp);
+            // a folder we may write into whose parent we may not: stage inside it
+            if made
+                .as_ref()
+                .is_err_and(|e| e.kind() != std::io::ErrorKind::AlreadyExists)
+                && dir.is_dir()
+            {
+                tmp = dir.join(format!(".caustic-partial-{pid}-{k}"));
+                made = std::fs::create_dir(&tmp);
+            }
+            match made {
+                Ok(()) => {
+                    return Ok(Staging {
+                        dir: dir.to_path_buf(),
+                        tmp,
+                        committed: false,
+                    });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && k < 100 => {}
+                Err(e) => {
+                    return Err(CliError::file(
+                        dir,
+                        format!("cannot create a temporary folder beside it: {e}"),
+                    ));
+                }
+            }
+        }
+        unreachable!("the loop returns")
+    }
+
+    /// The staging folder (write the run's files here).
+    pub(crate) fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Where a staged file will end up.
+    pub(crate) fn final_path(&self, staged: &Path) -> PathBuf {
+        match staged.file_name() {
+            Some(n) => self.dir.join(n),
+            None => self.dir.clone(),
+        }
+    }
+
+    /// Move every staged file into the output folder, then remove this command's stale
+    /// outputs (`frame_NNN.EXT` with EXT in `exts`, `animation.gif`) that this run did not
+    /// write.
+    pub(crate) fn commit(mut self, exts: &[&str]) -> CliResult<()> {
+        let staged: Vec<PathBuf> = std::fs::read_dir(&self.tmp)
+            .and_then(|it| it.map(|e| e.map(|e| e.path())).collect())
+            .map_err(|e| {
+                CliError::file(&self.dir, format!("cannot list the written files: {e}"))
+            })?;
+        std::fs::create_dir_all(&self.dir)
+            .map_err(|e| CliError::file(&self.dir, format!("cannot create the directory: {e}")))?;
+        // check every destination before moving anything, so a blocked one moves none
+        for s in &staged {
+            let dest = self.final_path(s);
+            if let Ok(meta) = std::fs::symlink_metadata(&dest)
+                && meta.is_dir()
+            {
+                return Err(CliError::file(
+                    &dest,
+                    "is a directory, so this output cannot be written there",
+                ));
+            }
+        }
+        for s in &staged {
+            let dest = self.final_path(s);
+            std::fs::rename(s, &dest)
+                .map_err(|e| CliError::file(&dest, format!("cannot write: {e}")))?;
+        }
+        self.committed = true;
+        let _ = std::fs::remove_dir(&self.tmp);
+        let written: Vec<PathBuf> = staged.iter().map(|s| self.final_path(s)).collect();
+        let entries = std::fs::read_dir(&self.dir)
+            .map_err(|e| CliError::file(&self.dir, format!("cannot list: {e}")))?;
+        for entry in entries.flatten() {
+            let path = entry.path();
+            let name = entry.file_name();
+            let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+            if is_file && is_output_name(&name.to_string_lossy(), exts) && !written.contains(&path)
+            {
+                std::fs::remove_file(&path).map_err(|e| {
+                    CliError::file(
+                        &path,
+                        format!("cannot remove this output of an earlier run: {e}"),
+                    )
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
+
+/// `animation.gif`, or `frame_` + at least three digits + `.EXT` with EXT in `exts`.
+pub(crate) fn is_output_name(name: &str, exts: &[&str]) -> bool {
+    if name == "animation.gif" {
+        return true;
+    }
+    let Some(rest) = name.strip_prefix("frame_") else {
+        return false;
+    };
+    let Some((digits, ext)) = rest.split_once('.') else {
+        return false;
+    };
+    digits.len() >= 3 && digits.bytes().all(|b| b.is_ascii_digit()) && exts.contains(&ext)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_output_name;
+
+    #[test]
+    fn output_names() {
+        let e = ["png", "npy"];
+        assert!(is_output_name("frame_000.png", &e));
+        assert!(is_output_name("frame_1000.npy", &e));
+        assert!(is_output_name("animation.gif", &e));
+        assert!(!is_output_name("frame_000.exr", &e));
+        assert!(!is_output_name("frame_00.png", &e));
+        assert!(!is_output_name("frame_abc.png", &e));
+        assert!(!is_output_name("frame_000.png.bak", &e));
+        assert!(!is_output_name("notes.txt", &e));
+    }
+}

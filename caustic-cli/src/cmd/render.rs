@@ -14,9 +14,17 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
-use crate::cmd::blend::parse_size;
-use crate::error::{CliError, CliResult};
+use crate::cmd::blend::{parse_size, real, whole};
+use crate::cmd::{Staging, check_frames};
+use crate::error::{CliError, CliResult, num};
 use caustic_blend::BlendEditor;
+
+/// The exposure range of `--exposure`, in stops: 2^±64 covers every radiance an f32
+/// image holds; beyond it every pixel is black or white.
+pub const MAX_EXPOSURE_STOPS: f64 = 64.0;
+
+/// The range of `--target-scale` (relative to the automatic 3σ alignment).
+pub const TARGET_SCALE_RANGE: (f64, f64) = (1e-3, 1e3);
 
 /// `caustic render`.
 #[derive(Debug, Args)]
@@ -28,38 +36,40 @@ pub struct RenderArgs {
     /// or `shape:heart|star|ring`. Without targets the scene renders unedited.
     #[arg(long = "target", value_name = "T")]
     pub targets: Vec<String>,
-    /// Frames over t = 0 … 1 (default 12 with targets, else 1).
-    #[arg(long)]
+    /// Frames over t = 0 … 1 (default 12 with targets, else 1); at most 1000, and frames ×
+    /// width × height at most 2²⁸ (all frames are held in memory).
+    #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub frames: Option<usize>,
     /// SPPM iterations per frame (default: the scene's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub iterations: Option<usize>,
-    /// Photons emitted per iteration (default: the scene's).
-    #[arg(long)]
+    /// Photons emitted per iteration, at least 1 (default: the scene's).
+    #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub photons: Option<usize>,
     /// Image size WxH (default: the scene's).
     #[arg(long)]
     pub size: Option<String>,
     /// Seed of every random choice.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = whole::<u64>)]
     pub seed: u64,
     /// β of the caustic-to-target assignment.
-    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_hyphen_values = true, value_parser = real)]
     pub beta: f64,
     /// Path weight w of the blend.
-    #[arg(long, default_value_t = caustic_blend::DEFAULT_W, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = caustic_blend::DEFAULT_W, allow_hyphen_values = true, value_parser = real)]
     pub w: f64,
     /// Subset size n of the assignment.
-    #[arg(long, default_value_t = caustic_blend::DEFAULT_SUBSET)]
+    #[arg(long, default_value_t = caustic_blend::DEFAULT_SUBSET, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub subset: usize,
-    /// Scale of the targets relative to their automatic 3σ alignment with the caustic.
-    #[arg(long, default_value_t = 1.0)]
+    /// Scale of the targets relative to their automatic 3σ alignment with the caustic, in
+    /// [0.001, 1000].
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true, value_parser = real)]
     pub target_scale: f64,
     /// Rotation of the targets, degrees counter-clockwise in the supporting plane.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = real)]
     pub target_angle: f64,
-    /// Exposure of the PNG/GIF frames, in stops.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    /// Exposure of the PNG/GIF frames, in stops, in [-64, 64].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = real)]
     pub exposure: f64,
     /// Output directory: frame_000.exr (linear), frame_000.png, animation.gif.
     #[arg(long, value_name = "DIR")]
@@ -86,6 +96,11 @@ fn load_scene(spec: &str) -> CliResult<Scene> {
     for w in scene.coincident_surfaces() {
         eprintln!("caustic: warning: {spec}: {w}");
     }
+    if scene.objects().is_empty() {
+        eprintln!(
+            "caustic: warning: {spec}: the scene has no objects: the frames show only the background"
+        );
+    }
     Ok(scene)
 }
 
@@ -94,16 +109,36 @@ fn read_scene(spec: &str) -> CliResult<Scene> {
         Some(name) => {
             Scene::builtin(name).map_err(|e| CliError::msg(format!("--scene {spec}: {e}")))
         }
-        None => Scene::from_file(spec).map_err(|e| {
-            let text = e.to_string();
-            // scene-file errors already start with the file name
-            if text.starts_with(spec) {
-                CliError::msg(text)
+        None if spec.trim().is_empty() => Err(CliError::msg(
+            "--scene is empty: give builtin:ring, builtin:sphere, builtin:glass or a .toml file",
+        )),
+        None => {
+            let path = std::path::Path::new(spec);
+            let text = if path.is_dir() {
+                Err(CliError::file(spec, "is a directory, not a scene file"))
             } else {
-                CliError::file(spec, text)
-            }
-        }),
+                std::fs::read_to_string(path)
+                    .map_err(|e| CliError::file(spec, format!("cannot read the scene: {e}")))
+            }?;
+            let base = path
+                .parent()
+                .map(std::path::Path::to_path_buf)
+                .unwrap_or_default();
+            scene_from_text(&text, spec, &base)
+        }
     }
+}
+
+fn scene_from_text(text: &str, spec: &str, base: &std::path::Path) -> CliResult<Scene> {
+    Scene::from_toml_str(text, spec, base).map_err(|e| {
+        let text = e.to_string();
+        // scene-file errors already start with the file name
+        if text.starts_with(spec) {
+            CliError::msg(text)
+        } else {
+            CliError::file(spec, text)
+        }
+    })
 }
 
 fn load_target(spec: &str) -> CliResult<Target> {
@@ -137,6 +172,8 @@ struct Job {
     out: PathBuf,
     json: bool,
     label: String,
+    /// The `--target` values as given (for warnings).
+    targets_given: Vec<String>,
 }
 
 fn run_job(job: Job) -> CliResult<()> {
@@ -144,6 +181,23 @@ fn run_job(job: Job) -> CliResult<()> {
     job.options
         .validate()
         .map_err(|e| CliError::msg(e.to_string()))?;
+    if job.options.photons == 0 {
+        return Err(CliError::msg(
+            "--photons 0: emit at least one photon per iteration",
+        ));
+    }
+    if !(job.exposure.is_finite() && job.exposure.abs() <= MAX_EXPOSURE_STOPS) {
+        return Err(CliError::msg(format!(
+            "--exposure {} is outside [-{MAX_EXPOSURE_STOPS}, {MAX_EXPOSURE_STOPS}] stops",
+            num(job.exposure)
+        )));
+    }
+    check_frames(
+        job.options.frames,
+        job.options.width,
+        job.options.height,
+        "--frames",
+    )?;
     if job.out.exists() && !job.out.is_dir() {
         return Err(CliError::file(&job.out, "exists and is not a directory"));
     }
@@ -173,23 +227,40 @@ fn run_job(job: Job) -> CliResult<()> {
             _ => CliError::msg(e.to_string()),
         })?;
     bar.finish_and_clear();
-    std::fs::create_dir_all(&job.out)
-        .map_err(|e| CliError::file(&job.out, format!("cannot create: {e}")))?;
+    // all files into a staging folder, moved into --out only when every one is written
+    let staging = Staging::new(&job.out)?;
+    let failed = |e: SppmError| match e {
+        SppmError::Output { path, message } => CliError::file(
+            staging.final_path(&path),
+            format!("cannot write: {message}"),
+        ),
+        e => CliError::file(&job.out, e.to_string()),
+    };
     let tonemap = Tonemap::new(job.exposure);
-    let mut written = Vec::new();
     for (k, img) in rendered.frames.iter().enumerate() {
-        let exr = job.out.join(format!("frame_{k:03}.exr"));
-        img.write_exr(&exr)
-            .map_err(|e| CliError::file(&exr, e.to_string()))?;
-        let png = job.out.join(format!("frame_{k:03}.png"));
-        img.write_png(&png, &tonemap)
-            .map_err(|e| CliError::file(&png, e.to_string()))?;
-        written.push(png);
+        img.write_exr(staging.path().join(format!("frame_{k:03}.exr")))
+            .map_err(failed)?;
+        img.write_png(staging.path().join(format!("frame_{k:03}.png")), &tonemap)
+            .map_err(failed)?;
     }
-    let gif = job.out.join("animation.gif");
     if rendered.frames.len() > 1 {
-        write_gif(&rendered.frames, &gif, &tonemap, 120)
-            .map_err(|e| CliError::file(&gif, e.to_string()))?;
+        write_gif(
+            &rendered.frames,
+            staging.path().join("animation.gif"),
+            &tonemap,
+            120,
+        )
+        .map_err(failed)?;
+    }
+    staging.commit(&["exr", "png"])?;
+    if let Some(e) = &blend_editor {
+        let used = e.assignments().len();
+        for t in job.targets_given.iter().skip(used) {
+            eprintln!(
+                "caustic: warning: --target {t}: the scene has {used} caustic{} to blend, so this target is not used",
+                if used == 1 { "" } else { "s" }
+            );
+        }
     }
     for s in &rendered.stats {
         eprintln!(
@@ -244,16 +315,21 @@ fn blend_params(
 ) -> CliResult<BlendParams> {
     crate::cmd::assign::check_beta(beta)?;
     if !(0.0..=1.0).contains(&w) {
-        return Err(CliError::msg(format!("--w {w} is outside [0, 1]")));
+        return Err(CliError::msg(format!("--w {} is outside [0, 1]", num(w))));
     }
-    if !(scale.is_finite() && scale > 0.0) {
+    let (lo, hi) = TARGET_SCALE_RANGE;
+    if !(lo..=hi).contains(&scale) {
         return Err(CliError::msg(format!(
-            "--target-scale {scale} must be positive"
+            "--target-scale {} is outside [{}, {}]",
+            num(scale),
+            num(lo),
+            num(hi)
         )));
     }
     if !angle_deg.is_finite() {
         return Err(CliError::msg(format!(
-            "--target-angle {angle_deg} must be finite"
+            "--target-angle {} must be finite",
+            num(angle_deg)
         )));
     }
     let p = BlendParams::new()
@@ -308,6 +384,7 @@ pub fn run_render(args: &RenderArgs) -> CliResult<()> {
         out: args.out.clone(),
         json: args.json,
         label: args.scene.clone(),
+        targets_given: args.targets.clone(),
     })
 }
 
@@ -340,5 +417,6 @@ pub fn run_demo(args: &DemoArgs) -> CliResult<()> {
         out: args.out.clone(),
         json: args.json,
         label: "demo (builtin:ring → heart)".into(),
+        targets_given: vec!["shape:heart".into()],
     })
 }
