@@ -109,12 +109,21 @@ fn render(d: &Path, extra: &[&str]) -> Output {
     caustic(&args, d)
 }
 
-/// No staging folder (`.NAME.caustic-partial-…`) is left in `d`.
+/// No staging folder (`.caustic-partial-…`) is left in `d` or in its subfolders.
 fn no_staging_left(d: &Path) {
-    let left: Vec<String> = names(d)
+    let mut left: Vec<String> = names(d)
         .into_iter()
         .filter(|n| n.contains("caustic-partial"))
         .collect();
+    for n in names(d) {
+        if d.join(&n).is_dir() {
+            left.extend(
+                names(&d.join(&n))
+                    .into_iter()
+                    .filter(|m| m.contains("caustic-partial")),
+            );
+        }
+    }
     assert!(left.is_empty(), "staging folders left: {left:?}");
 }
 
@@ -142,6 +151,9 @@ fn blend_into_a_used_folder_replaces_the_earlier_run() {
     std::fs::write(d.join("b/notes.txt"), "mine").unwrap();
     std::fs::write(d.join("b/frame_007.exr"), "render's name, not blend's").unwrap();
     std::fs::create_dir(d.join("b/frame_009.png")).unwrap();
+    // names like ours but not ours (we write exactly three digits)
+    std::fs::write(d.join("b/frame_0001.png"), "mine").unwrap();
+    std::fs::write(d.join("b/frame_1234.npy"), "mine").unwrap();
     let second = blend(&d, "2", "b");
     assert!(second.status.success(), "{}", stderr(&second));
     assert_eq!(
@@ -150,14 +162,27 @@ fn blend_into_a_used_folder_replaces_the_earlier_run() {
             "animation.gif",
             "frame_000.npy",
             "frame_000.png",
+            "frame_0001.png",
             "frame_001.npy",
             "frame_001.png",
             "frame_007.exr",
             "frame_009.png",
+            "frame_1234.npy",
             "notes.txt",
         ]
     );
     no_staging_left(&d);
+    // a run that fails after its output folder was made leaves no folder behind
+    write_points(&d.join("same.npy"), &[[1.0, 1.0]; 50], None);
+    let out = caustic(
+        &[
+            "blend", "--source", "same.npy", "--target", "s.png", "--size", "24x24", "--out",
+            "fresh",
+        ],
+        &d,
+    );
+    one_line_failure(&out, "coincident source");
+    assert!(!d.join("fresh").exists());
 }
 
 #[test]

@@ -85,7 +85,7 @@ pub struct BlendArgs {
     )]
     pub times: Option<Vec<f64>>,
     /// Number of frames evenly spaced over [0, 1] (instead of --times); at most 1000, and
-    /// frames × width × height at most 2²⁸ (all frames are held in memory).
+    /// frames × width × height at most 2²⁷ (all frames are held in memory).
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub frames: Option<usize>,
     /// Path weight w: 0 = linear paths, 1 = spline through y(a).
@@ -300,6 +300,9 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
     params
         .validate()
         .map_err(|e| CliError::msg(e.to_string()))?;
+    // all files into a staging folder in --out, moved in only when every one is written;
+    // made before the work so that an unwritable --out is reported at once
+    let staging = Staging::new(&args.out)?;
     let t_build = Instant::now();
     let blend = Blend::new(&photons, target, params).map_err(|e| explain(e, args))?;
     let seconds_build = t_build.elapsed().as_secs_f64();
@@ -311,8 +314,6 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
         .map_err(|e| explain(e, args))?;
     let seconds_frames = t_frames.elapsed().as_secs_f64();
     let t_write = Instant::now();
-    // all files into a staging folder, moved into --out only when every one is written
-    let staging = Staging::new(&args.out)?;
     seq.write(staging.path()).map_err(|e| match e {
         BlendError::Write { path, message } => CliError::file(
             staging.final_path(&path),

@@ -18,8 +18,9 @@ use crate::error::{CliError, CliResult};
 pub const MAX_FRAMES: usize = 1000;
 
 /// The most pixels `blend` and `render` hold over all frames of one run (frames × width ×
-/// height), 2²⁸ (a few GB of rasters): e.g. 12 frames of 4096×4096, or one of 16384×16384.
-pub const MAX_FRAME_PIXELS: usize = 1 << 28;
+/// height), 2²⁷: e.g. 8 frames of 4096×4096, or one of 11585×11585 (the renderer holds
+/// about 50 bytes a pixel while it renders, so this stays within ~7 GB).
+pub const MAX_FRAME_PIXELS: usize = 1 << 27;
 
 /// Refuse a frame count or total size the run could not hold in memory.
 pub(crate) fn check_frames(
@@ -36,7 +37,7 @@ pub(crate) fn check_frames(
     let pixels = (frames as u128) * (width as u128) * (height as u128);
     if pixels > MAX_FRAME_PIXELS as u128 {
         return Err(CliError::msg(format!(
-            "{frames} frame{} of {width}x{height} are {pixels} pixels: at most {MAX_FRAME_PIXELS} (2^28) \
+            "{frames} frame{} of {width}x{height} are {pixels} pixels: at most {MAX_FRAME_PIXELS} (2^27) \
              are held in memory (use fewer frames or a smaller --size)",
             if frames == 1 { "" } else { "s" }
         )));
@@ -46,67 +47,55 @@ pub(crate) fn check_frames(
 
 /// The output folder of `blend`, `render` and `demo`, written all or nothing.
 ///
-/// Every file of a run goes into a fresh hidden folder beside `DIR`; only when all of them are
-/// written does [`Staging::commit`] move them into `DIR` and delete the files an earlier run
-/// left there under this command's names (`frame_NNN.EXT` for the command's extensions, and
-/// `animation.gif`), so `DIR` never mixes two runs. Nothing else in `DIR` is touched. When the
-/// run fails (or the value is dropped uncommitted) the hidden folder is removed.
+/// Every file of a run goes into a fresh hidden folder inside `DIR` (so that moving a file
+/// out of it is a rename on one filesystem, whatever `DIR` is mounted on); only when all of
+/// them are written does [`Staging::commit`] move them into `DIR` and delete the files an
+/// earlier run left there under this command's names (`frame_NNN.EXT` for the command's
+/// extensions, and `animation.gif`), so `DIR` never mixes two runs of one command. Nothing
+/// else in `DIR` is touched. When the run fails (or the value is dropped uncommitted) the
+/// hidden folder is removed, and `DIR` too if this run created it.
 pub(crate) struct Staging {
     dir: PathBuf,
     tmp: PathBuf,
+    created_dir: bool,
     committed: bool,
 }
 
 impl Staging {
-    /// A fresh staging folder for `dir` (which must not be a file).
+    /// A fresh staging folder in `dir` (created if missing; it must not be a file). Call it
+    /// before the work, so that an output folder that cannot be written is reported at once.
     pub(crate) fn new(dir: &Path) -> CliResult<Staging> {
         if dir.exists() && !dir.is_dir() {
             return Err(CliError::file(dir, "exists and is not a directory"));
         }
-        let parent = match dir.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        if !dir.is_dir() {
-            std::fs::create_dir_all(&parent).map_err(|e| {
-                CliError::file(&parent, format!("cannot create the directory: {e}"))
-            })?;
-        }
-        let name = dir
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".into());
+        let created_dir = !dir.is_dir();
+        std::fs::create_dir_all(dir)
+            .map_err(|e| CliError::file(dir, format!("cannot create the directory: {e}")))?;
         let pid = std::process::id();
-        for k in 0u32.. {
-            let mut tmp = parent.join(format!(".{name}.caustic-partial-{pid}-{k}"));
-            let mut made = std::fs::create_dir(&tmp);
-            // a folder we may write into whose parent we may not: stage inside it
-            if made
-                .as_ref()
-                .is_err_and(|e| e.kind() != std::io::ErrorKind::AlreadyExists)
-                && dir.is_dir()
-            {
-                tmp = dir.join(format!(".caustic-partial-{pid}-{k}"));
-                made = std::fs::create_dir(&tmp);
-            }
-            match made {
+        for k in 0u32..100 {
+            let tmp = dir.join(format!(".caustic-partial-{pid}-{k}"));
+            match std::fs::create_dir(&tmp) {
                 Ok(()) => {
                     return Ok(Staging {
                         dir: dir.to_path_buf(),
                         tmp,
+                        created_dir,
                         committed: false,
                     });
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && k < 100 => {}
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
                 Err(e) => {
-                    return Err(CliError::file(
-                        dir,
-                        format!("cannot create a temporary folder beside it: {e}"),
-                    ));
+                    if created_dir {
+                        let _ = std::fs::remove_dir(dir);
+                    }
+                    return Err(CliError::file(dir, format!("cannot write into it: {e}")));
                 }
             }
         }
-        unreachable!("the loop returns")
+        Err(CliError::file(
+            dir,
+            "cannot write into it: 100 staging folders of this process exist already",
+        ))
     }
 
     /// The staging folder (write the run's files here).
@@ -131,8 +120,6 @@ impl Staging {
             .map_err(|e| {
                 CliError::file(&self.dir, format!("cannot list the written files: {e}"))
             })?;
-        std::fs::create_dir_all(&self.dir)
-            .map_err(|e| CliError::file(&self.dir, format!("cannot create the directory: {e}")))?;
         // check every destination before moving anything, so a blocked one moves none
         for s in &staged {
             let dest = self.final_path(s);
@@ -177,11 +164,17 @@ impl Drop for Staging {
     fn drop(&mut self) {
         if !self.committed {
             let _ = std::fs::remove_dir_all(&self.tmp);
+            if self.created_dir {
+                // only if empty: nothing of anyone else's is ever removed
+                let _ = std::fs::remove_dir(&self.dir);
+            }
         }
     }
 }
 
-/// `animation.gif`, or `frame_` + at least three digits + `.EXT` with EXT in `exts`.
+/// `animation.gif`, or `frame_` + exactly three digits + `.EXT` with EXT in `exts`: the
+/// names `blend` and `render` write (at most [`MAX_FRAMES`] = 1000 frames, `frame_000` to
+/// `frame_999`), and no others, so a user's `frame_0001.png` is never taken for ours.
 pub(crate) fn is_output_name(name: &str, exts: &[&str]) -> bool {
     if name == "animation.gif" {
         return true;
@@ -192,7 +185,7 @@ pub(crate) fn is_output_name(name: &str, exts: &[&str]) -> bool {
     let Some((digits, ext)) = rest.split_once('.') else {
         return false;
     };
-    digits.len() >= 3 && digits.bytes().all(|b| b.is_ascii_digit()) && exts.contains(&ext)
+    digits.len() == 3 && digits.bytes().all(|b| b.is_ascii_digit()) && exts.contains(&ext)
 }
 
 #[cfg(test)]
@@ -203,7 +196,9 @@ mod tests {
     fn output_names() {
         let e = ["png", "npy"];
         assert!(is_output_name("frame_000.png", &e));
-        assert!(is_output_name("frame_1000.npy", &e));
+        assert!(is_output_name("frame_999.npy", &e));
+        assert!(!is_output_name("frame_1000.npy", &e));
+        assert!(!is_output_name("frame_0001.png", &e));
         assert!(is_output_name("animation.gif", &e));
         assert!(!is_output_name("frame_000.exr", &e));
         assert!(!is_output_name("frame_00.png", &e));

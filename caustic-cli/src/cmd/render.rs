@@ -37,7 +37,7 @@ pub struct RenderArgs {
     #[arg(long = "target", value_name = "T")]
     pub targets: Vec<String>,
     /// Frames over t = 0 … 1 (default 12 with targets, else 1); at most 1000, and frames ×
-    /// width × height at most 2²⁸ (all frames are held in memory).
+    /// width × height at most 2²⁷ (all frames are held in memory).
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub frames: Option<usize>,
     /// SPPM iterations per frame (default: the scene's).
@@ -198,9 +198,9 @@ fn run_job(job: Job) -> CliResult<()> {
         job.options.height,
         "--frames",
     )?;
-    if job.out.exists() && !job.out.is_dir() {
-        return Err(CliError::file(&job.out, "exists and is not a directory"));
-    }
+    // all files into a staging folder in --out, moved in only when every one is written;
+    // made before the work so that an unwritable --out is reported at once
+    let staging = Staging::new(&job.out)?;
     let total = (job.options.schedule().len() * job.options.iterations) as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
@@ -227,8 +227,6 @@ fn run_job(job: Job) -> CliResult<()> {
             _ => CliError::msg(e.to_string()),
         })?;
     bar.finish_and_clear();
-    // all files into a staging folder, moved into --out only when every one is written
-    let staging = Staging::new(&job.out)?;
     let failed = |e: SppmError| match e {
         SppmError::Output { path, message } => CliError::file(
             staging.final_path(&path),
