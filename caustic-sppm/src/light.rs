@@ -179,8 +179,9 @@ impl Emitter {
                     }
                     Area::Rect { o, a, b } => *o + *a * rng.f64() + *b * rng.f64(),
                 };
-                // start in front of all finite geometry
-                let back = (p - *sc).dot(*d) + sr + 1.0;
+                // start in front of all finite geometry (a margin relative to the scene: an
+                // absolute one lost the caustics of scenes 10⁻¹⁸ across in rounding)
+                let back = (p - *sc).dot(*d) + 2.0 * sr;
                 Some((p - *d * back, *d, *flux))
             }
             Emitter::Area {

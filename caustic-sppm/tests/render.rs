@@ -371,3 +371,39 @@ fn a_scaled_scene_renders_the_same_image() {
         assert!(scaled == unit, "scaled by 2^{k}");
     }
 }
+
+/// The same for a directional light (the built-in `ring`: its photons start in front of the
+/// scene, a distance that once had an absolute term and lost every caustic at 2⁻⁶⁰).
+#[test]
+fn a_scaled_ring_under_a_directional_light_renders_the_same_image() {
+    let scene_at = |k: i32| {
+        let s = 2f64.powi(k);
+        let p = |v: [f64; 3]| format!("[{:?}, {:?}, {:?}]", v[0] * s, v[1] * s, v[2] * s);
+        let text = format!(
+            "[camera]\nposition = {}\nlook_at = {}\nfov = 45.0\n\
+             [materials.table]\ntype = \"diffuse\"\nalbedo = 0.75\n\
+             [materials.copper]\ntype = \"conductor\"\npreset = \"copper\"\n\
+             [[objects]]\ntype = \"quad\"\ncenter = {}\nu = {}\nv = {}\nmaterial = \"table\"\n\
+             [[objects]]\ntype = \"ring\"\nbase = {}\naxis = [0.0, 0.0, 1.0]\n\
+             inner_radius = {:?}\nouter_radius = {:?}\nheight = {:?}\nmaterial = \"copper\"\n\
+             [[lights]]\ntype = \"directional\"\n\
+             direction = [0.9743700647852352, 0.0, -0.224951054343865]\nirradiance = 3.0\n",
+            p([-0.2, -2.3, 3.0]),
+            p([0.15, 0.05, 0.0]),
+            p([0.0; 3]),
+            p([4.0, 0.0, 0.0]),
+            p([0.0, 4.0, 0.0]),
+            p([0.0; 3]),
+            s,
+            1.06 * s,
+            0.35 * s,
+        );
+        Scene::from_toml_str(&text, "scaled.toml", std::path::Path::new(".")).unwrap()
+    };
+    let opts = small();
+    let unit = run(&scene_at(0), &opts, &mut NoEdit);
+    for k in [-90, -60, 30, 43] {
+        let scaled = run(&scene_at(k), &opts, &mut NoEdit);
+        assert!(scaled == unit, "scaled by 2^{k}");
+    }
+}
