@@ -249,12 +249,30 @@ impl HasPosition for Vertex {
 }
 
 /// The Delaunay edges `[u, v]` (u < v, sorted) of a point set, by spade.
+///
+/// The points are first moved to their bounding box's centre and scaled by a power of two
+/// into [−1, 1]²: spade refuses coordinates below about 10⁻⁴³ or above 10⁷⁵ in magnitude, and
+/// the edges do not depend on where the set lies or how large it is.
 pub fn delaunay_edges(points: &[Point]) -> Result<Vec<[u32; 2]>, BlendError> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let c = [0.5 * lo[0] + 0.5 * hi[0], 0.5 * lo[1] + 0.5 * hi[1]];
+    let half = (0.5 * hi[0] - 0.5 * lo[0]).max(0.5 * hi[1] - 0.5 * lo[1]);
+    let scale = if half > 0.0 && half.is_finite() {
+        2f64.powi(-(half.log2().ceil() as i32))
+    } else {
+        1.0
+    };
     let vs: Vec<Vertex> = points
         .iter()
         .enumerate()
         .map(|(i, p)| Vertex {
-            p: Point2::new(p[0], p[1]),
+            p: Point2::new((p[0] - c[0]) * scale, (p[1] - c[1]) * scale),
             i: i as u32,
         })
         .collect();

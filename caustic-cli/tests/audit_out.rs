@@ -493,3 +493,41 @@ fn empty_scenes_and_unused_targets_are_warned_about() {
     );
     assert!(!err.contains("--target shape:heart"), "{err}");
 }
+
+/// A point-set blend works at every scale the up-front checks accept, with the same
+/// structure metrics: spade's coordinate range (about 1e-43 to 1e75) and the squares of
+/// second moments in the 3σ alignment (overflowing above ~1e77) once broke it.
+#[test]
+fn point_set_blends_do_not_depend_on_the_scale() {
+    let d = blend_dir("scales");
+    let arc = c_shape(120);
+    let other: Vec<[f64; 2]> = c_shape(120).iter().map(|p| [p[1], -p[0]]).collect();
+    let metrics = |s: f64| {
+        let (a, b) = (format!("a_{s:e}.npy"), format!("b_{s:e}.npy"));
+        let scaled = |v: &[[f64; 2]]| v.iter().map(|p| [p[0] * s, p[1] * s]).collect::<Vec<_>>();
+        write_points(&d.join(&a), &scaled(&arc), None);
+        write_points(&d.join(&b), &scaled(&other), None);
+        let out = caustic(
+            &[
+                "blend", "--source", &a, "--target", &b, "--subset", "30", "--size", "24x24",
+                "--times", "0.5", "--out", "o", "--json",
+            ],
+            &d,
+        );
+        assert!(out.status.success(), "scale {s:e}: {}", stderr(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let f = &v["frames"][0];
+        (
+            f["knn_preservation"].as_f64().unwrap(),
+            f["tearing"].as_f64().unwrap(),
+        )
+    };
+    let unit = metrics(1.0);
+    for s in [1e-45, 1e-140, 1e76, 1e100, 1e149] {
+        let m = metrics(s);
+        assert!(
+            (m.0 - unit.0).abs() < 1e-9 && (m.1 - unit.1).abs() < 1e-9,
+            "scale {s:e}: {m:?} against {unit:?}"
+        );
+    }
+}

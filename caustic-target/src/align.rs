@@ -141,7 +141,8 @@ impl Spread {
             syy += dy * dy;
         }
         let (a, b, c) = (sxx / m, sxy / m, syy / m);
-        let lambda_max = (a + c) / 2.0 + (((a - c) / 2.0).powi(2) + b * b).sqrt();
+        // hypot: the squares of second moments overflow for coordinates above ~1e77
+        let lambda_max = (a + c) / 2.0 + ((a - c) / 2.0).hypot(b);
         Ok(Spread {
             mean,
             sigma: lambda_max.max(0.0).sqrt(),
