@@ -531,3 +531,34 @@ fn point_set_blends_do_not_depend_on_the_scale() {
         );
     }
 }
+
+/// `--size` beyond 16384 names the real cause; `assign`/`refine --seed -1` get the range
+/// message of the other commands' seeds.
+#[test]
+fn sizes_and_seeds_say_what_is_wrong() {
+    let d = blend_dir("size_seed");
+    let out = caustic(
+        &[
+            "blend", "--source", "c.npy", "--target", "s.png", "--size", "16385x16", "--out", "o",
+        ],
+        &d,
+    );
+    let err = one_line_failure(&out, "--size 16385x16");
+    assert!(err.contains("at most 16384"), "{err}");
+    for cmd in [
+        vec![
+            "assign", "--source", "c.npy", "--target", "c.npy", "--seed", "-1",
+        ],
+        vec![
+            "refine", "--from", "c.npy", "--to", "c.npy", "--seed", "-1", "--out", "h.npy",
+        ],
+    ] {
+        let out = caustic(&cmd, &d);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("--seed") && err.contains("non-negative whole number"),
+            "{err}"
+        );
+    }
+}

@@ -625,7 +625,18 @@ fn parse_light(f: &mut Fields<'_, '_, '_>, kind: &str) -> R<Light> {
             let position = f.vec3("position")?;
             let direction = match (f.opt_vec3("direction")?, f.opt_vec3("look_at")?) {
                 (Some(d), None) => d,
-                (None, Some(t)) => std::array::from_fn(|k| t[k] - position[k]),
+                (None, Some(t)) => {
+                    check::position("look_at", &t).map_err(|e| f.field_error(e))?;
+                    // only the direction matters: scaled so that its largest component is
+                    // ±1 (positions in range may lie up to 2e30 apart)
+                    let d: [f64; 3] = std::array::from_fn(|k| t[k] - position[k]);
+                    let big = d.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+                    if big > 0.0 && big.is_finite() {
+                        d.map(|c| c / big)
+                    } else {
+                        d
+                    }
+                }
                 (Some(_), Some(_)) => {
                     return Err(f.fail(
                         &f.key_span("look_at"),

@@ -355,6 +355,10 @@ fn malformed_objects_and_lights_appended() {
             "[[lights]]\ntype = \"quad\"\ncenter = [0.0, 0.0, 2.0]\nu = [1.0, 0.0, 0.0]\nv = [2.0, 0.0, 0.0]\nradiance = 1.0",
             "light 1 (quad): v must not be parallel to u",
         ),
+        (
+            "[[lights]]\ntype = \"spot\"\nposition = [0.0, 0.0, 2.0]\nlook_at = [0.0, 0.0, 1e31]\ncone = 10.0\nintensity = 1.0",
+            "light 1 (spot): look_at must have coordinates of magnitude at most 1e30",
+        ),
         ("[extra]\nx = 1", "unknown field extra"),
     ];
     for (extra, want) in cases {
@@ -369,6 +373,17 @@ fn malformed_objects_and_lights_appended() {
             "{e}: line {line}, table from {first}"
         );
     }
+}
+
+/// A spot light aimed by `look_at` from one end of the coordinate range to the other is
+/// accepted: only the direction is kept (their difference, 1.8e30, is no coordinate).
+#[test]
+fn a_spot_light_may_look_across_the_whole_range() {
+    let text = format!(
+        "{BASE}\n[[lights]]\ntype = \"spot\"\nposition = [0.0, 0.0, -9e29]\n\
+         look_at = [0.0, 0.0, 9e29]\ncone = 10.0\nintensity = 1.0"
+    );
+    parse(&text).unwrap();
 }
 
 #[test]

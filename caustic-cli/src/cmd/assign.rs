@@ -66,7 +66,7 @@ pub struct AssignArgs {
     #[arg(long, value_enum, default_value_t)]
     pub norm: NormArg,
     /// Seed of every random choice.
-    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = crate::cmd::blend::whole::<u64>)]
     pub seed: u64,
     /// Entropic regularization ε of `sinkhorn`.
     #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]

@@ -138,8 +138,13 @@ pub(crate) fn parse_size(s: &str, flag: &str) -> CliResult<(usize, usize)> {
         w.trim().parse().map_err(|_| bad())?,
         h.trim().parse().map_err(|_| bad())?,
     );
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+    if w == 0 || h == 0 {
         return Err(bad());
+    }
+    if w > 16384 || h > 16384 {
+        return Err(CliError::msg(format!(
+            "{flag} '{s}': each side must be at most 16384 pixels"
+        )));
     }
     Ok((w, h))
 }

@@ -41,7 +41,7 @@ pub struct RefineArgs {
     #[arg(long, value_enum, default_value_t = Method::FarthestClosest)]
     pub method: Method,
     /// Seed of `random`.
-    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = crate::cmd::blend::whole::<u64>)]
     pub seed: u64,
     /// Output: int64 (m,) .npy with H[i] = index in B of h(I[i]); for `bidirectional` a
     /// float64 (k, 3) plan of rows (i, j, weight).
