@@ -236,6 +236,14 @@ impl BlendParams {
                 "at least 6 (the spline's quadratic part has 6 terms)",
             );
         }
+        if self.subset > caustic_assign::MAX_DENSE_POINTS {
+            // the subset assignment and the spline fit are dense in the subset size
+            return bad(
+                "subset",
+                self.subset as f64,
+                "at most 16384 (the subset assignment and spline fit are dense)",
+            );
+        }
         if !self.angle.is_finite() {
             return bad("angle", self.angle, "a finite angle in radians");
         }

@@ -642,6 +642,7 @@ fn bad_inputs_are_typed_errors() {
         (p.beta(f64::NAN), "beta"),
         (p.w(-0.1), "w"),
         (p.subset(5), "subset"),
+        (p.subset(caustic_assign::MAX_DENSE_POINTS + 1), "subset"),
         (p.angle(f64::NAN), "angle"),
         (p.baseline_chunk(0), "baseline_chunk"),
         (p.sinkhorn_reg(0.0), "sinkhorn_reg"),
