@@ -8,25 +8,6 @@ use common::*;
 use std::path::Path;
 use std::process::Output;
 
-use npyz::WriterBuilder;
-
-fn write_f64(path: &Path, shape: &[u64], data: &[f64]) {
-    let f = std::fs::File::create(path).unwrap();
-    let mut w = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(f)
-        .begin_nd()
-        .unwrap();
-    w.extend(data.iter().copied()).unwrap();
-    w.finish().unwrap();
-}
-
-fn write_points(path: &Path, points: &[[f64; 2]]) {
-    let flat: Vec<f64> = points.iter().flatten().copied().collect();
-    write_f64(path, &[points.len() as u64, 2], &flat);
-}
-
 /// Distinct, well-spread points in [0, 1)² (Halton bases 2 and 3).
 fn halton(n: usize, offset: usize) -> Vec<[f64; 2]> {
     fn radical(mut i: usize, b: usize) -> f64 {

@@ -10,20 +10,6 @@ use common::*;
 use std::path::Path;
 use std::process::Output;
 
-use npyz::WriterBuilder;
-
-fn write_f64(path: &Path, shape: &[u64], data: &[f64]) {
-    let f = std::fs::File::create(path).unwrap();
-    let mut w = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(f)
-        .begin_nd()
-        .unwrap();
-    w.extend(data.iter().copied()).unwrap();
-    w.finish().unwrap();
-}
-
 /// 50 points of a fixed pseudo-random set in [0, 1)².
 fn points(seed: u64) -> Vec<[f64; 2]> {
     let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
@@ -34,10 +20,6 @@ fn points(seed: u64) -> Vec<[f64; 2]> {
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     (0..50).map(|_| [next(), next()]).collect()
-}
-
-fn write_points(path: &Path, pts: &[[f64; 2]]) {
-    write_f64(path, &[pts.len() as u64, 2], pts.as_flattened());
 }
 
 /// The CSV body `x,y` a line, `{}` (shortest round trip) numbers.

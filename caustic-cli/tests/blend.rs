@@ -5,31 +5,7 @@ use common::*;
 
 use std::path::Path;
 
-use npyz::WriterBuilder;
-
-fn write_points(path: &Path, pts: &[[f64; 2]], flux: Option<&[f64]>) {
-    let cols = if flux.is_some() { 3 } else { 2 };
-    let data: Vec<f64> = pts
-        .iter()
-        .enumerate()
-        .flat_map(|(i, p)| {
-            let mut r = vec![p[0], p[1]];
-            if let Some(f) = flux {
-                r.push(f[i]);
-            }
-            r
-        })
-        .collect();
-    let f = std::fs::File::create(path).unwrap();
-    let mut w = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(&[pts.len() as u64, cols])
-        .writer(f)
-        .begin_nd()
-        .unwrap();
-    w.extend(data).unwrap();
-    w.finish().unwrap();
-}
+use common::write_points_with as write_points;
 
 /// A C-shaped arc of photons, thicker in the middle.
 fn c_shape(m: usize) -> Vec<[f64; 2]> {

@@ -13,24 +13,6 @@ use caustic_refine::{Bidirectional, FarthestClosest, InverseCdf, RandomPermutati
 use caustic_target::{
     Canvas, Distribution2D, Frame, LoadOptions, LumaImage, Sampler, Shape, srgb_to_linear,
 };
-use npyz::WriterBuilder;
-
-fn write_f64(path: &Path, shape: &[u64], data: &[f64]) {
-    let f = std::fs::File::create(path).unwrap();
-    let mut w = npyz::WriteOptions::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(f)
-        .begin_nd()
-        .unwrap();
-    w.extend(data.iter().copied()).unwrap();
-    w.finish().unwrap();
-}
-
-fn write_points(path: &Path, points: &[[f64; 2]]) {
-    let flat: Vec<f64> = points.iter().flatten().copied().collect();
-    write_f64(path, &[points.len() as u64, 2], &flat);
-}
 
 fn write_csv(path: &Path, points: &[[f64; 2]]) {
     // `{}` prints the shortest representation that parses back to the same f64

@@ -42,3 +42,38 @@ pub fn read_i64(path: &Path) -> (Vec<u64>, Vec<i64>) {
 pub fn json(out: &Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("one JSON object on stdout")
 }
+
+/// Write a float64 `.npy` of the given shape.
+pub fn write_f64(path: &Path, shape: &[u64], data: &[f64]) {
+    use npyz::WriterBuilder;
+    let f = std::fs::File::create(path).unwrap();
+    let mut w = npyz::WriteOptions::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(f)
+        .begin_nd()
+        .unwrap();
+    w.extend(data.iter().copied()).unwrap();
+    w.finish().unwrap();
+}
+
+/// Write points as a float64 (m, 2) `.npy`.
+pub fn write_points(path: &Path, points: &[[f64; 2]]) {
+    let flat: Vec<f64> = points.iter().flatten().copied().collect();
+    write_f64(path, &[points.len() as u64, 2], &flat);
+}
+
+/// Write points as a float64 (m, 2) `.npy`, or (m, 3) with a flux column.
+pub fn write_points_with(path: &Path, points: &[[f64; 2]], flux: Option<&[f64]>) {
+    match flux {
+        None => write_points(path, points),
+        Some(f) => {
+            let flat: Vec<f64> = points
+                .iter()
+                .zip(f)
+                .flat_map(|(p, w)| [p[0], p[1], *w])
+                .collect();
+            write_f64(path, &[points.len() as u64, 3], &flat);
+        }
+    }
+}
