@@ -43,6 +43,14 @@ pub enum SppmError {
         /// What is wrong, e.g. `ior must be > 0`.
         message: String,
     },
+    /// A scene file cannot be read (missing, a directory, no permission, not UTF-8).
+    #[error("{}: {message}", file.display())]
+    Unreadable {
+        /// The scene file as given.
+        file: PathBuf,
+        /// What went wrong, e.g. `cannot read the scene: No such file or directory`.
+        message: String,
+    },
     /// A mesh file (OBJ or PLY) cannot be read or parsed.
     #[error("{}{}: {message}", file.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
     Mesh {

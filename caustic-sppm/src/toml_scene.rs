@@ -237,10 +237,8 @@ impl Scene {
     /// the file's folder.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scene, SppmError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| SppmError::Scene {
+        let text = std::fs::read_to_string(path).map_err(|e| SppmError::Unreadable {
             file: path.to_path_buf(),
-            line: 0,
-            context: String::new(),
             message: format!("cannot read the scene: {e}"),
         })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();

@@ -386,6 +386,25 @@ fn a_spot_light_may_look_across_the_whole_range() {
     parse(&text).unwrap();
 }
 
+/// An unreadable scene file is named without a line number (there is no line 0).
+#[test]
+fn an_unreadable_scene_file_is_named_without_a_line() {
+    let e = Scene::from_file(format!("{DIR}/scenes/missing.toml")).unwrap_err();
+    assert!(matches!(e, SppmError::Unreadable { .. }), "{e:?}");
+    let m = e.to_string();
+    assert!(
+        m.ends_with("missing.toml: cannot read the scene: No such file or directory (os error 2)"),
+        "{m}"
+    );
+    let e = Scene::from_file(format!("{DIR}/scenes"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        !e.contains(":0:") && e.contains("cannot read the scene"),
+        "{e}"
+    );
+}
+
 #[test]
 fn syntax_errors_and_missing_tables() {
     let e = err_with("fov = 40.0", "fov = = 40.0");
