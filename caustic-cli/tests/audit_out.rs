@@ -127,6 +127,9 @@ fn blend_into_a_used_folder_replaces_the_earlier_run() {
     std::fs::write(d.join("b/notes.txt"), "mine").unwrap();
     std::fs::write(d.join("b/frame_007.exr"), "render's name, not blend's").unwrap();
     std::fs::create_dir(d.join("b/frame_009.png")).unwrap();
+    // the staging folder of a killed run (no process has this id: above Linux's pid_max)
+    std::fs::create_dir_all(d.join("b/.caustic-partial-999999999-0")).unwrap();
+    std::fs::write(d.join("b/.caustic-partial-999999999-0/frame_000.png"), "x").unwrap();
     // names like ours but not ours (we write exactly three digits)
     std::fs::write(d.join("b/frame_0001.png"), "mine").unwrap();
     std::fs::write(d.join("b/frame_1234.npy"), "mine").unwrap();

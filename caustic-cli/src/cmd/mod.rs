@@ -51,7 +51,8 @@ pub(crate) fn check_frames(
 /// out of it is a rename on one filesystem, whatever `DIR` is mounted on); only when all of
 /// them are written does [`Staging::commit`] move them into `DIR` and delete the files an
 /// earlier run left there under this command's names (`frame_NNN.EXT` for the command's
-/// extensions, and `animation.gif`), so `DIR` never mixes two runs of one command. Nothing
+/// extensions, and `animation.gif`), so `DIR` never mixes two runs of one command, and the
+/// staging folders of killed runs (on Linux, where a dead process id can be told). Nothing
 /// else in `DIR` is touched. When the run fails (or the value is dropped uncommitted) the
 /// hidden folder is removed, and `DIR` too if this run created it.
 pub(crate) struct Staging {
@@ -145,6 +146,13 @@ impl Staging {
         for entry in entries.flatten() {
             let path = entry.path();
             let name = entry.file_name();
+            if entry.file_type().is_ok_and(|t| t.is_dir())
+                && abandoned_staging(&name.to_string_lossy())
+            {
+                // a killed run's staging folder: nothing in it was ever an output
+                let _ = std::fs::remove_dir_all(&path);
+                continue;
+            }
             let is_file = entry.file_type().is_ok_and(|t| t.is_file());
             if is_file && is_output_name(&name.to_string_lossy(), exts) && !written.contains(&path)
             {
@@ -170,6 +178,24 @@ impl Drop for Staging {
             }
         }
     }
+}
+
+/// A staging folder name (`.caustic-partial-PID-K`) of a process that no longer runs. Only
+/// where that can be told (Linux, by `/proc/PID`); elsewhere none is taken for abandoned.
+fn abandoned_staging(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix(".caustic-partial-") else {
+        return false;
+    };
+    let Some((pid, k)) = rest.split_once('-') else {
+        return false;
+    };
+    let (Ok(pid), Ok(_)) = (pid.parse::<u32>(), k.parse::<u32>()) else {
+        return false;
+    };
+    cfg!(target_os = "linux")
+        && pid != std::process::id()
+        && Path::new("/proc/self").exists()
+        && !Path::new("/proc").join(pid.to_string()).exists()
 }
 
 /// `animation.gif`, or `frame_` + exactly three digits + `.EXT` with EXT in `exts`: the
