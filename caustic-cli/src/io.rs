@@ -335,6 +335,15 @@ fn read_csv_rows(path: &Path) -> CliResult<Vec<CsvRow>> {
         } else {
             line
         };
+        if line.trim_end_matches('\r').contains('\r') {
+            return Err(CliError::file(
+                path,
+                format!(
+                    "line {lineno}: lines end in a bare carriage return (old Mac style): \
+                     convert the line endings to LF or CRLF"
+                ),
+            ));
+        }
         let t = line.trim();
         if t.is_empty() || t.starts_with('#') {
             continue;

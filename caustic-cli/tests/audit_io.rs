@@ -225,6 +225,9 @@ fn csv_formats_are_read_or_diagnosed_with_file_lines() {
     )
     .unwrap();
     std::fs::write(d.join("ragged.csv"), "x,y\n1,2\n\n3,4,5\n").unwrap();
+    std::fs::write(d.join("cr.csv"), plain.replace('\n', "\r")).unwrap();
+    let o = assign_src(&d, "cr.csv");
+    one_line(&o, 1, &["cr.csv: line 1:", "bare carriage return"]);
 
     let o = assign_src(&d, "semicolon.csv");
     one_line(

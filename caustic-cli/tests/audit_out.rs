@@ -247,14 +247,14 @@ fn frame_counts_are_bounded() {
     let d = blend_dir("frame_caps");
     let err = one_line_failure(&blend(&d, "1000000", "b"), "blend 1e6 frames");
     assert!(
-        err.contains("--frames 1000000") && err.contains("1000"),
+        err.contains("--frames: 1000000 frames") && err.contains("1000"),
         "{err}"
     );
     let err = one_line_failure(
         &render(&d, &["--frames", "5000", "--out", "r"]),
         "render 5000 frames",
     );
-    assert!(err.contains("--frames 5000"), "{err}");
+    assert!(err.contains("--frames: 5000 frames"), "{err}");
     let err = one_line_failure(
         &caustic(
             &[

@@ -31,7 +31,7 @@ pub(crate) fn check_frames(
 ) -> CliResult<()> {
     if frames > MAX_FRAMES {
         return Err(CliError::msg(format!(
-            "{flag} {frames} is too many: at most {MAX_FRAMES} frames (all are held in memory)"
+            "{flag}: {frames} frames are too many: at most {MAX_FRAMES} (all are held in memory)"
         )));
     }
     let pixels = (frames as u128) * (width as u128) * (height as u128);
