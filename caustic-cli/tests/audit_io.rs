@@ -554,3 +554,32 @@ fn text_too_long_for_the_canvas_says_so() {
     assert!(!err.contains("every pixel is zero"), "{err}");
     assert!(!d.join("t.png").exists());
 }
+
+/// Whole numbers written with an exponent (`1e3`) are counts too; fractions are not.
+#[test]
+fn counts_may_use_exponent_form() {
+    let d = tempdir("audit_io", "exp_count");
+    let t = caustic(
+        &[
+            "target", "--shape", "heart", "--size", "32x32", "--out", "h.png",
+        ],
+        &d,
+    );
+    succeeded(&t);
+    let o = caustic(
+        &[
+            "sample", "--image", "h.png", "--count", "1e3", "--out", "s.npy",
+        ],
+        &d,
+    );
+    succeeded(&o);
+    assert_eq!(read_f64(&d.join("s.npy")).0, vec![1000, 2]);
+    let o = caustic(
+        &[
+            "sample", "--image", "h.png", "--count", "2.5", "--out", "t.npy",
+        ],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!d.join("t.npy").exists());
+}

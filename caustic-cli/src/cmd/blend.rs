@@ -18,10 +18,23 @@ use crate::io::read_points;
 
 /// A whole number for a count or seed flag; negative values reach this parser (clap's
 /// `allow_hyphen_values`), so `-1` gets this message instead of "unexpected argument".
-pub(crate) fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
-    s.trim().parse().map_err(|_| {
-        "must be a non-negative whole number (0, 1, 2, …) that fits in 64 bits".to_string()
-    })
+/// Exponent forms of whole numbers (`1e3`, `2.5e5`) count, up to 2⁵³.
+pub(crate) fn whole<T: TryFrom<u64>>(s: &str) -> Result<T, String> {
+    let bad =
+        || "must be a non-negative whole number (0, 1, 2, …) that fits in 64 bits".to_string();
+    let v = match s.trim().parse::<u64>() {
+        Ok(v) => v,
+        Err(_) => exponent_whole(s).ok_or_else(bad)?,
+    };
+    T::try_from(v).map_err(|_| bad())
+}
+
+/// `s` as a whole number written with an exponent or a fraction point (`1e3`, `100.0`),
+/// exactly representable (at most 2⁵³); None otherwise.
+pub(crate) fn exponent_whole(s: &str) -> Option<u64> {
+    let x: f64 = s.trim().parse().ok()?;
+    (x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x <= 9_007_199_254_740_992.0)
+        .then_some(x as u64)
 }
 
 /// The frame times without `--times` or `--frames`.
