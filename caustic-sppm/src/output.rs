@@ -60,9 +60,11 @@ impl Tonemap {
     /// One pixel to 8-bit sRGB.
     pub fn apply(&self, rgb: [f32; 3]) -> [u8; 3] {
         let s = 2f64.powf(self.exposure);
+        // NaN (a NaN pixel, or 0 · ∞) maps to 0 by `max`
         let mut c = rgb.map(|v| (v as f64 * s).max(0.0));
-        if !c.iter().all(|v| v.is_finite()) {
-            c = [0.0; 3];
+        if c.iter().any(|v| v.is_infinite()) {
+            // overexposed past f64 (a huge exposure, an infinite pixel): white, not black
+            return [255; 3];
         }
         if self.curve == ToneCurve::Reinhard {
             let l = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
@@ -142,7 +144,9 @@ impl Image {
         })
     }
     /// Writes a tonemapped 8-bit sRGB PNG.
+    /// Errors: a NaN exposure ([`SppmError::BadOption`]), I/O.
     pub fn write_png(&self, path: impl AsRef<Path>, tonemap: &Tonemap) -> Result<(), SppmError> {
+        check_exposure(tonemap)?;
         let buf = self.to_srgb8(tonemap);
         write_atomic(path.as_ref(), |tmp| {
             image::save_buffer_with_format(
@@ -158,14 +162,26 @@ impl Image {
     }
 }
 
+/// A NaN exposure would turn every pixel black without a word.
+fn check_exposure(tonemap: &Tonemap) -> Result<(), SppmError> {
+    if tonemap.exposure.is_nan() {
+        return Err(SppmError::BadOption {
+            name: "exposure",
+            reason: "must be a number of stops, not NaN".into(),
+        });
+    }
+    Ok(())
+}
+
 /// Writes the frames as a looping animated GIF, `delay_ms` per frame, tonemapped like the
-/// PNGs. Errors: no frames, frames of different sizes, I/O.
+/// PNGs. Errors: a NaN exposure, no frames, frames of different sizes, I/O.
 pub fn write_gif(
     frames: &[Image],
     path: impl AsRef<Path>,
     tonemap: &Tonemap,
     delay_ms: u32,
 ) -> Result<(), SppmError> {
+    check_exposure(tonemap)?;
     let path = path.as_ref();
     let fail = |message: String| SppmError::Output {
         path: path.to_path_buf(),
@@ -216,6 +232,39 @@ mod tests {
         };
         assert_eq!(c.apply([0.5, 2.0, -1.0]), [255, 255, 0]);
         assert_eq!(t.apply([f32::NAN, 0.0, 0.0]), [0, 0, 0]);
+        // past f64's range: white, not black (it was black)
+        assert_eq!(Tonemap::new(1e300).apply([0.5; 3]), [255; 3]);
+        assert_eq!(t.apply([f32::INFINITY, 0.0, 0.0]), [255; 3]);
+        assert_eq!(Tonemap::new(1e300).apply([0.0; 3]), [0; 3]);
+    }
+
+    /// A NaN exposure is an error, not a black image.
+    #[test]
+    fn nan_exposure_is_refused() {
+        let img = Image {
+            width: 1,
+            height: 1,
+            pixels: vec![[1.0; 3]],
+        };
+        let dir = std::env::temp_dir().join(format!("caustic-sppm-nan-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let png = dir.join("x.png");
+        let e = img.write_png(&png, &Tonemap::new(f64::NAN)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SppmError::BadOption {
+                    name: "exposure",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(!png.exists());
+        let gif = dir.join("x.gif");
+        assert!(write_gif(&[img], &gif, &Tonemap::new(f64::NAN), 100).is_err());
+        assert!(!gif.exists());
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]
