@@ -6,32 +6,10 @@ mod common;
 use common::*;
 
 use std::path::Path;
-use std::process::Output;
-
-/// Distinct, well-spread points in [0, 1)² (Halton bases 2 and 3).
-fn halton(n: usize, offset: usize) -> Vec<[f64; 2]> {
-    fn radical(mut i: usize, b: usize) -> f64 {
-        let (mut f, mut r) = (1.0, 0.0);
-        while i > 0 {
-            f /= b as f64;
-            r += f * (i % b) as f64;
-            i /= b;
-        }
-        r
-    }
-    (1..=n)
-        .map(|i| [radical(i + offset, 2), radical(i + offset, 3)])
-        .collect()
-}
 
 fn scaled(p: &[[f64; 2]], s: f64) -> Vec<[f64; 2]> {
     p.iter().map(|q| [q[0] * s, q[1] * s]).collect()
 }
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 /// The run failed with `code`, one line on stderr containing every one of `names`, nothing
 /// on stdout and no file `out` (relative to `d`).
 fn fails(d: &Path, args: &[&str], out: &str, code: i32, names: &[&str]) -> String {
@@ -71,14 +49,14 @@ const METHODS: [&str; 5] = ["greedy", "paper-greedy", "lap", "emd", "sinkhorn"];
 #[test]
 fn coordinates_whose_squares_overflow_are_rejected_naming_the_file() {
     let d = tempdir("audit_assign", "overflow");
-    let good = halton(10, 0);
+    let good = halton_unit(10, 0);
     write_points(&d.join("good.npy"), &good);
     // the audit's hang_src.npy: greedy and lap never finished on it
-    let mut hang = halton(10, 50);
+    let mut hang = halton_unit(10, 50);
     hang[0] = [1e308, -1e308];
     write_points(&d.join("hang.npy"), &hang);
     // all1e200.npy: exit 0 with E = inf and a 200-digit L
-    write_points(&d.join("big.npy"), &scaled(&halton(10, 50), 1e200));
+    write_points(&d.join("big.npy"), &scaled(&halton_unit(10, 50), 1e200));
     for method in METHODS {
         let run = |src: &str, tgt: &str, names: &[&str]| {
             fails(
@@ -122,8 +100,8 @@ fn coordinates_whose_squares_overflow_are_rejected_naming_the_file() {
 fn sets_too_large_for_dense_matrices_are_rejected_naming_the_file() {
     let d = tempdir("audit_assign", "dense");
     let m = caustic_assign::MAX_DENSE_POINTS + 1;
-    write_points(&d.join("a.npy"), &halton(m, 0));
-    write_points(&d.join("b.npy"), &halton(m, 7));
+    write_points(&d.join("a.npy"), &halton_unit(m, 0));
+    write_points(&d.join("b.npy"), &halton_unit(m, 7));
     for method in METHODS {
         fails(
             &d,
@@ -141,7 +119,7 @@ fn sets_too_large_for_dense_matrices_are_rejected_naming_the_file() {
         );
     }
     // a transport between different sizes: the product of the sizes counts
-    write_points(&d.join("c.npy"), &halton(m + 300, 9));
+    write_points(&d.join("c.npy"), &halton_unit(m + 300, 9));
     for method in ["emd", "sinkhorn"] {
         fails(
             &d,
@@ -158,7 +136,7 @@ fn sets_too_large_for_dense_matrices_are_rejected_naming_the_file() {
         );
     }
     // the spline's dense (n+6)² solve: faer panicked with an AllocError at 300000 centers
-    write_points(&d.join("x.npy"), &halton(10, 3));
+    write_points(&d.join("x.npy"), &halton_unit(10, 3));
     fails(
         &d,
         &[
@@ -184,14 +162,14 @@ fn sets_too_large_for_dense_matrices_are_rejected_naming_the_file() {
 #[test]
 fn tps_never_writes_nan_for_tiny_centers_or_far_points() {
     let d = tempdir("audit_assign", "tps");
-    let c = halton(30, 0);
+    let c = halton_unit(30, 0);
     let v: Vec<[f64; 2]> = c
         .iter()
         .map(|p| [p[0] + 0.1 * p[1], p[1] - 0.05 * p[0]])
         .collect();
     write_points(&d.join("c.npy"), &c);
     write_points(&d.join("v.npy"), &v);
-    write_points(&d.join("x.npy"), &halton(100, 40));
+    write_points(&d.join("x.npy"), &halton_unit(100, 40));
     // tc_tiny.npy: centers scaled by 1e-200 gave 200 of 200 values NaN with exit 0
     write_points(&d.join("tiny.npy"), &scaled(&c, 1e-200));
     fails(
@@ -215,7 +193,7 @@ fn tps_never_writes_nan_for_tiny_centers_or_far_points() {
         ],
     );
     // tx_huge.npy: evaluation points near 1e300
-    write_points(&d.join("far.npy"), &scaled(&halton(100, 40), 1e300));
+    write_points(&d.join("far.npy"), &scaled(&halton_unit(100, 40), 1e300));
     fails(
         &d,
         &[
@@ -238,7 +216,7 @@ fn tps_never_writes_nan_for_tiny_centers_or_far_points() {
         ],
     );
     // inside the limits the output is finite
-    let mut near = halton(100, 40);
+    let mut near = halton_unit(100, 40);
     near[7] = [1e90, -1e90];
     write_points(&d.join("near.npy"), &near);
     let o = caustic(
@@ -315,8 +293,8 @@ fn bench_rejects_sizes_below_the_minimum_and_zero_reps_and_writes_nothing() {
 #[test]
 fn negative_numbers_in_exponent_form_reach_the_range_checks() {
     let d = tempdir("audit_assign", "flags");
-    write_points(&d.join("a.npy"), &halton(10, 0));
-    write_points(&d.join("b.npy"), &halton(10, 20));
+    write_points(&d.join("a.npy"), &halton_unit(10, 0));
+    write_points(&d.join("b.npy"), &halton_unit(10, 20));
     let perm: Vec<f64> = (0..10).map(|i| i as f64).collect();
     write_f64(&d.join("id.npy"), &[10], &perm);
     let assign = |extra: &[&str], names: &[&str]| {
@@ -367,8 +345,8 @@ fn negative_numbers_in_exponent_form_reach_the_range_checks() {
     );
     assert!(!err.contains("unexpected argument"), "{err}");
     // tps
-    write_points(&d.join("c.npy"), &halton(30, 0));
-    write_points(&d.join("v.npy"), &halton(30, 5));
+    write_points(&d.join("c.npy"), &halton_unit(30, 0));
+    write_points(&d.join("v.npy"), &halton_unit(30, 5));
     let tps = [
         "tps",
         "--centers",
@@ -420,8 +398,8 @@ fn negative_numbers_in_exponent_form_reach_the_range_checks() {
 fn human_output_of_large_valid_coordinates_stays_short() {
     let d = tempdir("audit_assign", "human");
     // x50_1e20.npy printed E = 13627879672122863616.000000 (S = 666846042910153768960.000000 …)
-    write_points(&d.join("a.npy"), &scaled(&halton(20, 0), 1e20));
-    write_points(&d.join("b.npy"), &scaled(&halton(20, 30), 1e20));
+    write_points(&d.join("a.npy"), &scaled(&halton_unit(20, 0), 1e20));
+    write_points(&d.join("b.npy"), &scaled(&halton_unit(20, 30), 1e20));
     for method in METHODS {
         let o = caustic(
             &[
@@ -453,8 +431,8 @@ fn human_output_of_large_valid_coordinates_stays_short() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(no_long_digit_runs(&stderr(&o), 16), "{}", stderr(&o));
     // refine at 1e140 printed a 150-digit displacement
-    write_points(&d.join("i.npy"), &scaled(&halton(20, 0), 1e140));
-    write_points(&d.join("t.npy"), &scaled(&halton(20, 30), 1e140));
+    write_points(&d.join("i.npy"), &scaled(&halton_unit(20, 0), 1e140));
+    write_points(&d.join("t.npy"), &scaled(&halton_unit(20, 30), 1e140));
     let o = caustic(
         &[
             "refine", "--from", "i.npy", "--to", "t.npy", "--out", "h.npy",

@@ -9,23 +9,6 @@ use std::path::Path;
 use std::process::Output;
 
 use common::write_points_with as write_points;
-
-/// A C-shaped arc of photons.
-fn c_shape(m: usize) -> Vec<[f64; 2]> {
-    (0..m)
-        .map(|i| {
-            let u = (i as f64 + 0.5) / m as f64;
-            let a = 0.6 + 5.0 * u;
-            let r = 1.0 + 0.08 * ((i * 7919 % 101) as f64 / 100.0 - 0.5);
-            [r * a.cos(), r * a.sin()]
-        })
-        .collect()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
 /// A failed run with exactly one line on stderr; returns it.
 fn one_line_failure(out: &Output, what: &str) -> String {
     let err = stderr(out);

@@ -7,18 +7,6 @@ use std::path::Path;
 
 use common::write_points_with as write_points;
 
-/// A C-shaped arc of photons, thicker in the middle.
-fn c_shape(m: usize) -> Vec<[f64; 2]> {
-    (0..m)
-        .map(|i| {
-            let u = (i as f64 + 0.5) / m as f64;
-            let a = 0.6 + 5.0 * u;
-            let r = 1.0 + 0.08 * ((i * 7919 % 101) as f64 / 100.0 - 0.5);
-            [r * a.cos(), r * a.sin()]
-        })
-        .collect()
-}
-
 #[test]
 fn blends_points_into_a_drawn_letter() {
     let d = tempdir("blend", "ok");

@@ -48,20 +48,9 @@ fn ok(out: &Output, what: &str) {
 
 /// Distinct, well-spread points in [−1, 1]² (Halton bases 2 and 3).
 fn halton(n: usize, offset: usize) -> Vec<[f64; 2]> {
-    fn radical(mut i: usize, b: usize) -> f64 {
-        let (mut f, mut r) = (1.0, 0.0);
-        while i > 0 {
-            f /= b as f64;
-            r += f * (i % b) as f64;
-            i /= b;
-        }
-        r
-    }
-    (1..=n)
-        .map(|i| {
-            let k = i + offset;
-            [2.0 * radical(k, 2) - 1.0, 2.0 * radical(k, 3) - 1.0]
-        })
+    halton_unit(n, offset)
+        .into_iter()
+        .map(|[x, y]| [2.0 * x - 1.0, 2.0 * y - 1.0])
         .collect()
 }
 

@@ -77,3 +77,36 @@ pub fn write_points_with(path: &Path, points: &[[f64; 2]], flux: Option<&[f64]>)
         }
     }
 }
+
+/// A run's stderr as text.
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A C-shaped arc of photons, thicker in the middle.
+pub fn c_shape(m: usize) -> Vec<[f64; 2]> {
+    (0..m)
+        .map(|i| {
+            let u = (i as f64 + 0.5) / m as f64;
+            let a = 0.6 + 5.0 * u;
+            let r = 1.0 + 0.08 * ((i * 7919 % 101) as f64 / 100.0 - 0.5);
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect()
+}
+
+/// Distinct, well-spread points in [0, 1)² (Halton bases 2 and 3, from index offset + 1).
+pub fn halton_unit(n: usize, offset: usize) -> Vec<[f64; 2]> {
+    fn radical(mut i: usize, b: usize) -> f64 {
+        let (mut f, mut r) = (1.0, 0.0);
+        while i > 0 {
+            f /= b as f64;
+            r += f * (i % b) as f64;
+            i /= b;
+        }
+        r
+    }
+    (1..=n)
+        .map(|i| [radical(i + offset, 2), radical(i + offset, 3)])
+        .collect()
+}
