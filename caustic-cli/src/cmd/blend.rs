@@ -22,17 +22,17 @@ use crate::io::read_points;
 pub(crate) fn whole<T: TryFrom<u64>>(s: &str) -> Result<T, String> {
     let bad =
         || "must be a non-negative whole number (0, 1, 2, …) that fits in 64 bits".to_string();
-    let v = match s.trim().parse::<u64>() {
-        Ok(v) => v,
-        Err(_) => exponent_whole(s).ok_or_else(bad)?,
-    };
-    T::try_from(v).map_err(|_| bad())
+    T::try_from(parse_whole(s).ok_or_else(bad)?).map_err(|_| bad())
 }
 
-/// `s` as a whole number written with an exponent or a fraction point (`1e3`, `100.0`),
-/// exactly representable (at most 2⁵³); None otherwise.
-pub(crate) fn exponent_whole(s: &str) -> Option<u64> {
-    let x: f64 = s.trim().parse().ok()?;
+/// `s` as a whole number: plain digits (any u64), or written with an exponent or a fraction
+/// point (`1e3`, `100.0`) and exactly representable (at most 2⁵³); None otherwise.
+pub(crate) fn parse_whole(s: &str) -> Option<u64> {
+    let s = s.trim();
+    if let Ok(v) = s.parse::<u64>() {
+        return Some(v);
+    }
+    let x: f64 = s.parse().ok()?;
     (x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x <= 9_007_199_254_740_992.0)
         .then_some(x as u64)
 }

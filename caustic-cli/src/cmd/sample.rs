@@ -77,12 +77,10 @@ pub struct SampleArgs {
 /// instead of as an unknown flag.
 fn whole(s: &str, range: &str) -> Result<u64, String> {
     let range = format!("must be a whole number from {range}");
-    match s.trim().parse::<u64>() {
-        Ok(v) => Ok(v),
-        Err(_) if s.trim().parse::<f64>().is_ok() => {
-            crate::cmd::blend::exponent_whole(s).ok_or(range)
-        }
-        Err(_) => Err(format!(
+    match crate::cmd::blend::parse_whole(s) {
+        Some(v) => Ok(v),
+        None if s.trim().parse::<f64>().is_ok() => Err(range),
+        None => Err(format!(
             "'{}' is not a number ({range})",
             s.escape_default()
         )),
