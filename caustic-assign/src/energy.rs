@@ -135,25 +135,38 @@ pub(crate) fn dist(p: Point, q: Point) -> f64 {
 
 /// Row-major m×m matrix of pairwise distances ‖p_i − p_j‖.
 pub fn distance_matrix(points: &[Point]) -> Vec<f64> {
+    let mut d = vec![0.0; points.len() * points.len()];
+    distance_matrix_into(points, &mut d);
+    d
+}
+
+/// [`distance_matrix`] written into `d` (m² values, any prior contents).
+pub(crate) fn distance_matrix_into(points: &[Point], d: &mut [f64]) {
     let m = points.len();
-    let mut d = vec![0.0; m * m];
     for i in 0..m {
+        d[i * m + i] = 0.0;
         for j in (i + 1)..m {
             let v = dist(points[i], points[j]);
             d[i * m + j] = v;
             d[j * m + i] = v;
         }
     }
-    d
 }
 
 /// Row-major |A|×|B| matrix of cross distances C_ij = ‖a_i − b_j‖.
 pub fn cross_distance(a: &[Point], b: &[Point]) -> Vec<f64> {
-    let mut c = Vec::with_capacity(a.len() * b.len());
-    for &p in a {
-        c.extend(b.iter().map(|&q| dist(p, q)));
-    }
+    let mut c = vec![0.0; a.len() * b.len()];
+    cross_distance_into(a, b, &mut c);
     c
+}
+
+/// [`cross_distance`] written into `c` (|A|·|B| values, any prior contents).
+pub(crate) fn cross_distance_into(a: &[Point], b: &[Point], c: &mut [f64]) {
+    for (row, &p) in c.chunks_exact_mut(b.len().max(1)).zip(a) {
+        for (x, &q) in row.iter_mut().zip(b) {
+            *x = dist(p, q);
+        }
+    }
 }
 
 /// Reject empty sets, non-finite coordinates ([`AssignError::NonFinite`]) and coordinates of

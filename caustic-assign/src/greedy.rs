@@ -43,8 +43,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::energy::{cross_distance, delta_energy, diff_dot, distance_matrix};
-use crate::lap::{auction, auction_warm, min_max, solve_dense, solve_dense_warm};
+use crate::energy::{cross_distance_into, delta_energy, diff_dot, distance_matrix_into};
+use crate::lap::{auction_bounded, min_max, solve_dense, solve_dense_warm};
 use crate::paper_greedy::ACCEPT_TOL;
 use crate::{AssignError, Assigner, Assignment, EnergyParams, Norm, PaperGreedy, Point, info_for};
 
@@ -202,15 +202,41 @@ fn block_matmul(out: &mut [f64], a: &[f64], b: &[f64], m: usize, d: usize, acc: 
 /// caller gets never shows in a result.
 /// Every buffer gets the capacity of the largest request (m²), so any buffer serves any
 /// request without reallocating; untouched capacity costs nothing.
+/// Small pools (up to [`SPARE_BUF_MAX`] values a buffer) also keep their buffers for the
+/// next assignment in a process-wide spare list (at most [`SPARE_MAX`] values in all): the
+/// subset assignment is called again and again (every blend, every bench iteration), and
+/// at n = 300 the page faults of fresh buffers were about a tenth of its CPU time.
 struct Pool {
     bufs: std::sync::Mutex<Vec<Vec<f64>>>,
     cap: usize,
 }
 
+/// Buffers of at most this many values go to the spare list (m ≤ 1024; 8 MiB each).
+const SPARE_BUF_MAX: usize = 1 << 20;
+/// Values kept in the spare list at most (64 MiB).
+const SPARE_MAX: usize = 1 << 23;
+
+/// Buffers left by earlier assignments (see [`Pool`]).
+static SPARE: std::sync::Mutex<Vec<Vec<f64>>> = std::sync::Mutex::new(Vec::new());
+
 impl Pool {
     fn new(cap: usize) -> Self {
+        let mut bufs = Vec::new();
+        if cap <= SPARE_BUF_MAX {
+            let mut spare = SPARE.lock().unwrap_or_else(|e| e.into_inner());
+            // a smaller buffer would reallocate on first use: leave those (a later, smaller
+            // assignment may take them)
+            let mut k = 0;
+            while k < spare.len() {
+                if spare[k].capacity() >= cap {
+                    bufs.push(spare.swap_remove(k));
+                } else {
+                    k += 1;
+                }
+            }
+        }
         Pool {
-            bufs: std::sync::Mutex::new(Vec::new()),
+            bufs: std::sync::Mutex::new(bufs),
             cap,
         }
     }
@@ -242,6 +268,24 @@ impl Pool {
         let mut b = self.take(0);
         b.v.extend_from_slice(x);
         b
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        if self.cap > SPARE_BUF_MAX {
+            return;
+        }
+        let bufs = std::mem::take(self.bufs.get_mut().unwrap_or_else(|e| e.into_inner()));
+        let mut spare = SPARE.lock().unwrap_or_else(|e| e.into_inner());
+        let mut held: usize = spare.iter().map(Vec::capacity).sum();
+        for b in bufs {
+            if held + b.capacity() > SPARE_MAX {
+                break;
+            }
+            held += b.capacity();
+            spare.push(b);
+        }
     }
 }
 
@@ -349,18 +393,18 @@ impl<'a> Problem<'a> {
             return;
         }
         // G += D_A[:, changed] · (D_B[σ'_changed] − D_B[σ_changed]): an m×d by d×m product
-        let mut delta = Vec::with_capacity(d * m);
+        let mut delta = self.pool.take(0);
         for &k in &changed {
             let (nrow, orow) = (
                 &db[new[k] * m..(new[k] + 1) * m],
                 &db[old[k] * m..(old[k] + 1) * m],
             );
-            delta.extend(nrow.iter().zip(orow).map(|(x, y)| x - y));
+            delta.v.extend(nrow.iter().zip(orow).map(|(x, y)| x - y));
         }
-        let mut cols = Vec::with_capacity(m * d);
+        let mut cols = self.pool.take(0);
         for u in 0..m {
             let row = &da[u * m..(u + 1) * m];
-            cols.extend(changed.iter().map(|&k| row[k]));
+            cols.v.extend(changed.iter().map(|&k| row[k]));
         }
         matmul_add(g, &cols, &delta, m, d);
     }
@@ -735,14 +779,20 @@ fn barycenter_step(pb: Problem<'_>, params: EnergyParams) -> Vec<usize> {
             cost[i * m + j] = -4.0 * w * ra[i] * rb[j] / m as f64 + params.beta * c[i * m + j];
         }
     }
-    lap_step(&cost, m, None).0
+    lap_step(&cost, min_max(&cost), m, None).0
 }
 
 /// An ε-optimal LAP of a dense cost matrix by auction, ε relative to its range; from the
 /// previous step's prices when given (the linearized costs of consecutive Frank–Wolfe steps
 /// are close, so far fewer bids are needed from a smaller starting ε).
-fn lap_step(cost: &[f64], m: usize, warm: Option<Vec<f64>>) -> (Vec<usize>, Option<Vec<f64>>) {
-    let (lo, hi) = min_max(cost);
+/// `bounds`: the smallest and largest cost (computed where the costs are written).
+fn lap_step(
+    cost: &[f64],
+    bounds: (f64, f64),
+    m: usize,
+    warm: Option<Vec<f64>>,
+) -> (Vec<usize>, Option<Vec<f64>>) {
+    let (lo, hi) = bounds;
     let range = hi - lo;
     if range.is_nan() || range <= 0.0 {
         // every assignment costs the same
@@ -764,9 +814,9 @@ fn lap_step(cost: &[f64], m: usize, warm: Option<Vec<f64>>) -> (Vec<usize>, Opti
     };
     let (perm, prices) = match warm {
         Some(p) if p.len() == m && useful(&p) => {
-            auction_warm(cost, m, p, range * warm_eps, eps_end, 10.0)
+            auction_bounded(cost, bounds, m, p, range * warm_eps, eps_end, 10.0)
         }
-        _ => auction(cost, m, range * 0.25, eps_end, 10.0),
+        _ => auction_bounded(cost, bounds, m, vec![0.0; m], range * 0.25, eps_end, 10.0),
     };
     (perm, Some(prices))
 }
@@ -830,10 +880,21 @@ fn frank_wolfe<'a>(
             Norm::Frobenius if f > 0.0 => base / (2.0 * f.sqrt()),
             Norm::Frobenius => break,
         };
-        for ((ck, &gk), &cc) in cost.iter_mut().zip(r.g.iter()).zip(pb.c) {
-            *ck = -4.0 * w * gk + params.beta * cc;
+        // the cost bounds in the same pass (the LAP needs them), in 8 lanes as `min_max`
+        let mut lo = [f64::INFINITY; 8];
+        let mut hi = [f64::NEG_INFINITY; 8];
+        for (ch, (gch, cch)) in cost.chunks_mut(8).zip(r.g.chunks(8).zip(pb.c.chunks(8))) {
+            for (k, ((ck, &gk), &cc)) in ch.iter_mut().zip(gch).zip(cch).enumerate() {
+                *ck = -4.0 * w * gk + params.beta * cc;
+                lo[k] = lo[k].min(*ck);
+                hi[k] = hi[k].max(*ck);
+            }
         }
-        let (mut next, p) = lap_step(&cost, m, r.prices.take());
+        let bounds = (
+            lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
+            hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)),
+        );
+        let (mut next, p) = lap_step(&cost, bounds, m, r.prices.take());
         r.laps += 1;
         let (mut fn_, mut ln) = pb.terms(&next);
         let mut en = params.combine(fn_, ln, m);
@@ -916,16 +977,23 @@ impl Assigner for Greedy {
                 info,
             });
         }
-        let ((da, db), (c, ct)) = rayon::join(
-            || rayon::join(|| distance_matrix(source), || distance_matrix(target)),
+        let pool = Pool::new(m * m);
+        let mut da = pool.take_overwritten(m * m);
+        let mut db = pool.take_overwritten(m * m);
+        let mut c = pool.take_overwritten(m * m);
+        let mut ct = pool.take_overwritten(m * m);
+        rayon::join(
             || {
-                let c = cross_distance(source, target);
-                let mut ct = vec![0.0; m * m];
+                rayon::join(
+                    || distance_matrix_into(source, &mut da),
+                    || distance_matrix_into(target, &mut db),
+                )
+            },
+            || {
+                cross_distance_into(source, target, &mut c);
                 transpose(&mut ct, &c, m);
-                (c, ct)
             },
         );
-        let pool = Pool::new(m * m);
         let pb = Problem {
             da: &da,
             db: &db,
@@ -956,7 +1024,7 @@ impl Assigner for Greedy {
                 solve_dense(&c, m)?.row_to_col
             } else {
                 // a start needs no exact LAP: the swap search repairs the last ε
-                lap_step(&c, m, None).0
+                lap_step(&c, min_max(&c), m, None).0
             };
             let (f, l) = pb.terms(&lap);
             Ok(Some((lap, params.combine(f, l, m))))
@@ -1030,7 +1098,7 @@ impl Assigner for Greedy {
             // Alg. 1 itself is one more start where its O(m³) sweeps are cheap.
             let id: Vec<usize> = (0..m).collect();
             let mut se =
-                crate::SwapEnergy::from_matrices(da.clone(), db.clone(), c.clone(), id, params);
+                crate::SwapEnergy::from_matrices(da.to_vec(), db.to_vec(), c.to_vec(), id, params);
             let (acc, _) = PaperGreedy::new()
                 .beta(params.beta)
                 .norm(params.norm)
@@ -1119,6 +1187,7 @@ impl Assigner for Greedy {
 mod tests {
     use super::*;
     use crate::energy::energy_unchecked;
+    use crate::energy::{cross_distance, distance_matrix};
 
     pub(super) fn problem<'a>(
         da: &'a [f64],
@@ -1149,6 +1218,26 @@ mod tests {
         (0..n)
             .map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)])
             .collect()
+    }
+
+    #[test]
+    fn buffers_left_by_earlier_assignments_never_show_in_a_result() {
+        // Pools take the spare buffers of earlier assignments, stale contents and all (the
+        // larger ones serve smaller sizes too); every result must be as from fresh memory.
+        let run = |m: usize, seed: u64| {
+            let r = Greedy::new()
+                .assign(&pts(m, seed), &pts(m, seed + 1))
+                .unwrap();
+            (r.perm, r.info.energy.to_bits())
+        };
+        let first = [run(150, 1), run(37, 3), run(150, 5)];
+        // interleaved sizes, so buffers written by one size are handed to another
+        for _ in 0..2 {
+            let again = [run(150, 1), run(37, 3), run(150, 5)];
+            assert_eq!(again, first);
+        }
+        let spare = SPARE.lock().unwrap();
+        assert!(spare.iter().map(Vec::capacity).sum::<usize>() <= SPARE_MAX);
     }
 
     #[test]
@@ -1224,6 +1313,7 @@ mod tests {
 #[cfg(test)]
 mod descent_tests {
     use super::*;
+    use crate::energy::{cross_distance, distance_matrix};
 
     #[test]
     fn descent_ends_in_a_two_swap_local_minimum() {

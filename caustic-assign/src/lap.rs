@@ -603,12 +603,15 @@ pub fn auction(
     eps_end: f64,
     factor: f64,
 ) -> (Vec<usize>, Vec<f64>) {
-    Arch::new().dispatch(Auction {
+    auction_bounded(
         cost,
+        min_max(cost),
         n,
-        prices: vec![0.0f64; n],
-        eps: (eps_start, eps_end, factor),
-    })
+        vec![0.0f64; n],
+        eps_start,
+        eps_end,
+        factor,
+    )
 }
 
 /// [`auction`] from given column prices (e.g. those of a nearby cost matrix): the result is
@@ -622,8 +625,23 @@ pub fn auction_warm(
     factor: f64,
 ) -> (Vec<usize>, Vec<f64>) {
     assert_eq!(prices.len(), n, "one price per column");
+    auction_bounded(cost, min_max(cost), n, prices, eps_start, eps_end, factor)
+}
+
+/// [`auction_warm`] given `bounds` = [`min_max`] of `cost`, which the caller computed where
+/// it wrote the costs (a pass over n² values saved).
+pub(crate) fn auction_bounded(
+    cost: &[f64],
+    bounds: (f64, f64),
+    n: usize,
+    prices: Vec<f64>,
+    eps_start: f64,
+    eps_end: f64,
+    factor: f64,
+) -> (Vec<usize>, Vec<f64>) {
     Arch::new().dispatch(Auction {
         cost,
+        bounds,
         n,
         prices,
         eps: (eps_start, eps_end, factor),
@@ -633,6 +651,7 @@ pub fn auction_warm(
 /// One auction run, compiled for the widest SIMD the CPU has (runtime dispatch).
 struct Auction<'a> {
     cost: &'a [f64],
+    bounds: (f64, f64),
     n: usize,
     prices: Vec<f64>,
     eps: (f64, f64, f64),
@@ -643,34 +662,24 @@ impl WithSimd for Auction<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
-        let (eps_start, eps_end, factor) = self.eps;
-        auction_inline(
-            simd,
-            self.cost,
-            self.n,
-            self.prices,
-            eps_start,
-            eps_end,
-            factor,
-        )
+        auction_inline(simd, self)
     }
 }
 
 #[inline(always)]
-fn auction_inline<S: Simd>(
-    simd: S,
-    cost: &[f64],
-    n: usize,
-    mut p: Vec<f64>,
-    eps_start: f64,
-    eps_end: f64,
-    factor: f64,
-) -> (Vec<usize>, Vec<f64>) {
+fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) {
+    let Auction {
+        cost,
+        bounds,
+        n,
+        prices: mut p,
+        eps: (eps_start, eps_end, factor),
+    } = run;
     let mut owner = vec![NONE; n];
     let mut assigned = vec![NONE; n];
     let mut queue: Vec<usize> = Vec::with_capacity(n);
     // ε below ~1e-13 of the costs buys nothing but rounding noise
-    let (lo, hi) = min_max(cost);
+    let (lo, hi) = bounds;
     let scale = (-lo).max(hi).max(0.0);
     let eps_end = eps_end.max(scale * 1e-13).max(f64::MIN_POSITIVE);
     let mut eps = eps_start.max(eps_end);
