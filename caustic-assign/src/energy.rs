@@ -318,7 +318,7 @@ pub fn delta_energy(params: &EnergyParams, f: f64, df: f64, dl: f64, m: usize) -
 
 /// E(σ) maintained under swaps, with exact O(m) deltas (the paper's incremental update).
 ///
-/// Stores D_A, the permuted target matrix P_ij = D_B[σ_i][σ_j] and C_ij = ‖a_i − b_j‖, so that
+/// Stores D_A, the permuted target matrix `P_ij = D_B[σ_i][σ_j]` and C_ij = ‖a_i − b_j‖, so that
 ///
 /// ```text
 /// ΔF_rs = −4 Σ_{k≠r,s} (DA_rk − DA_sk)(P_sk − P_rk)

@@ -21,7 +21,7 @@ const NONE: usize = usize::MAX;
 pub struct LapSolution {
     /// `row_to_col[i]` = column assigned to row i.
     pub row_to_col: Vec<usize>,
-    /// Total cost Σ_i c[i][row_to_col[i]].
+    /// Total cost `Σ_i c[i][row_to_col[i]]`.
     pub cost: f64,
     /// Column potentials v of an optimal dual: c_ij − v_j ≥ min_k (c_ik − v_k) for all i, j,
     /// with equality on the assignment.
@@ -30,7 +30,7 @@ pub struct LapSolution {
     pub augmentations: usize,
 }
 
-/// Minimize Σ_i cost[i·n + row_to_col[i]] over permutations, exactly.
+/// Minimize `Σ_i cost[i·n + row_to_col[i]]` over permutations, exactly.
 ///
 /// `cost` is row-major n×n with finite entries.
 ///

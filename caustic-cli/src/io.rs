@@ -524,7 +524,7 @@ pub fn read_perm(path: &Path) -> CliResult<Vec<usize>> {
         .collect()
 }
 
-/// A temporary path beside `dest`, renamed onto it by [`commit`].
+/// A temporary path beside `dest`, renamed onto it once written (see [`write_atomic`]).
 fn temp_beside(dest: &Path) -> PathBuf {
     let name = dest.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     dest.with_file_name(format!(".{name}.tmp{}", std::process::id()))

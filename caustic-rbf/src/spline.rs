@@ -76,7 +76,7 @@ impl Tps {
         self
     }
 
-    /// Fit y with y(centers[i]) = values[i] (exactly for smoothing 0).
+    /// Fit y with `y(centers[i]) = values[i]` (exactly for smoothing 0).
     ///
     /// Errors, in this order of checks: [`RbfError::LengthMismatch`],
     /// [`RbfError::BadSmoothing`], [`RbfError::BadTolerance`], [`RbfError::NonFinite`],
