@@ -133,14 +133,24 @@ impl Image {
     pub fn to_srgb8(&self, tonemap: &Tonemap) -> Vec<u8> {
         self.pixels.iter().flat_map(|p| tonemap.apply(*p)).collect()
     }
-    /// Writes linear RGB as 32-bit float EXR.
+    /// Writes linear RGB as 32-bit float EXR (RLE-compressed 64×64 tiles, the exr crate's
+    /// default, but in increasing order: its parallel compressor otherwise writes the tiles
+    /// as they finish, so the same image gave different bytes from run to run).
     pub fn write_exr(&self, path: impl AsRef<Path>) -> Result<(), SppmError> {
+        use exr::prelude::*;
+        let encoding = Encoding {
+            line_order: LineOrder::Increasing,
+            ..Encoding::FAST_LOSSLESS
+        };
+        let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
+            let p = self.pixels[y * self.width + x];
+            (p[0], p[1], p[2])
+        });
         write_atomic(path.as_ref(), |tmp| {
-            exr::prelude::write_rgb_file(tmp, self.width, self.height, |x, y| {
-                let p = self.pixels[y * self.width + x];
-                (p[0], p[1], p[2])
-            })
-            .map_err(|e| e.to_string())
+            Image::from_encoded_channels((self.width, self.height), encoding, channels)
+                .write()
+                .to_file(tmp)
+                .map_err(|e| e.to_string())
         })
     }
     /// Writes a tonemapped 8-bit sRGB PNG.
@@ -264,6 +274,34 @@ mod tests {
         let gif = dir.join("x.gif");
         assert!(write_gif(&[img], &gif, &Tonemap::new(f64::NAN), 100).is_err());
         assert!(!gif.exists());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_same_image_is_written_as_the_same_exr_bytes() {
+        // 99 tiles whose RLE work differs (noise beside flat areas): the parallel compressor
+        // finishes them out of order, and the file must not show it
+        let (w, h) = (704, 576);
+        let mut img = Image::new(w, h);
+        let mut s = 7u64;
+        for (k, p) in img.pixels.iter_mut().enumerate() {
+            if (k / w / 64 + k % w / 64) % 3 == 0 {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                *p = [(s % 1000) as f32 / 7.0, (s % 977) as f32, 0.5];
+            }
+        }
+        let dir = std::env::temp_dir().join(format!("caustic-sppm-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let first = dir.join("first.exr");
+        img.write_exr(&first).unwrap();
+        let want = std::fs::read(&first).unwrap();
+        for k in 0..6 {
+            let again = dir.join(format!("again{k}.exr"));
+            img.write_exr(&again).unwrap();
+            assert!(std::fs::read(&again).unwrap() == want, "write {k} differs");
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 
