@@ -608,9 +608,7 @@ pub fn auction(
         min_max(cost),
         n,
         vec![0.0f64; n],
-        eps_start,
-        eps_end,
-        factor,
+        (eps_start, eps_end, factor),
     )
 }
 
@@ -625,26 +623,25 @@ pub fn auction_warm(
     factor: f64,
 ) -> (Vec<usize>, Vec<f64>) {
     assert_eq!(prices.len(), n, "one price per column");
-    auction_bounded(cost, min_max(cost), n, prices, eps_start, eps_end, factor)
+    auction_bounded(cost, min_max(cost), n, prices, (eps_start, eps_end, factor))
 }
 
 /// [`auction_warm`] given `bounds` = [`min_max`] of `cost`, which the caller computed where
 /// it wrote the costs (a pass over n² values saved).
+/// `eps`: (start, end, factor) as for [`auction`].
 pub(crate) fn auction_bounded(
     cost: &[f64],
     bounds: (f64, f64),
     n: usize,
     prices: Vec<f64>,
-    eps_start: f64,
-    eps_end: f64,
-    factor: f64,
+    eps: (f64, f64, f64),
 ) -> (Vec<usize>, Vec<f64>) {
     Arch::new().dispatch(Auction {
         cost,
         bounds,
         n,
         prices,
-        eps: (eps_start, eps_end, factor),
+        eps,
     })
 }
 
