@@ -777,7 +777,8 @@ fn barycenter_step(pb: Problem<'_>, params: EnergyParams) -> Vec<usize> {
         Norm::Frobenius if f_bary > 0.0 => base / (2.0 * f_bary.sqrt()),
         _ => base,
     };
-    let mut cost = vec![0.0; m * m];
+    // written in full below
+    let mut cost = pb.pool.take_overwritten(m * m);
     for i in 0..m {
         for j in 0..m {
             cost[i * m + j] = -4.0 * w * ra[i] * rb[j] / m as f64 + params.beta * c[i * m + j];
