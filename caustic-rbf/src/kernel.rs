@@ -47,18 +47,19 @@ fn exponent_high<S: Simd>(simd: S, ix: S::u64s) -> S::u64s {
 /// it is meaningless.
 #[inline(always)]
 pub(crate) fn ln_simd<S: Simd>(simd: S, x: S::f64s) -> S::f64s {
-    ln_simd_n(simd, [x])[0]
+    let (s, dk) = ln_reduce(simd, [x]);
+    ln_finish(simd, s, dk)[0]
 }
 
-/// [`ln_simd`] of `V` vectors, each step issued for all of them before the next: the
-/// logarithm is one long dependency chain (the division alone is ~13 cycles), and written
-/// vector by vector the compiler ran the vectors of a block one after the other, leaving the
-/// chain exposed. Lane-wise the operations are the same, so are the bits.
+/// The first half of [`ln_simd`], for `V` vectors: x = 2^k · m with m = 1 + f ∈ [√2/2, √2) →
+/// (s = f / (2 + f), k as a double). Each step is issued for all vectors before the next
+/// (the division alone has ~13 cycles of latency), and the evaluation runs the two halves as
+/// separate passes over many centers, so that the out-of-order core overlaps many chains.
+/// Lane-wise the operations are the same, so are the bits.
 #[inline(always)]
-fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] {
+fn ln_reduce<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> ([S::f64s; V], [S::f64s; V]) {
     let splat = |v: f64| simd.splat_f64s(v);
-    // Shift the mantissa so that values ≥ √2 carry into the exponent: x = 2^k · m,
-    // m ∈ [√2/2, √2).
+    // Shift the mantissa so that values ≥ √2 carry into the exponent.
     let ix = each::<_, V>(|v| {
         simd.add_u64s(
             simd.transmute_u64s_f64s(x[v]),
@@ -93,6 +94,13 @@ fn ln_simd_n<S: Simd, const V: usize>(simd: S, x: [S::f64s; V]) -> [S::f64s; V] 
             simd.add_f64s(m[v], splat(1.0)),
         )
     });
+    (s, dk)
+}
+
+/// The second half of [`ln_simd`]: ln = k · ln 2 + 2s + s · R(s²).
+#[inline(always)]
+fn ln_finish<S: Simd, const V: usize>(simd: S, s: [S::f64s; V], dk: [S::f64s; V]) -> [S::f64s; V] {
+    let splat = |v: f64| simd.splat_f64s(v);
     let z = each::<_, V>(|v| simd.mul_f64s(s[v], s[v]));
     let w = each::<_, V>(|v| simd.mul_f64s(z[v], z[v]));
     // R = LG1 z + … + LG7 z⁷, Estrin-style to shorten the dependency chain.
@@ -134,9 +142,14 @@ pub(crate) fn psi_from_r2(r2: f64) -> f64 {
     0.5 * r2_ln_r2_simd(simd, r2)
 }
 
-/// Vectors of points per block: two, so that the long dependency chain of the logarithm of
-/// one vector overlaps with the other's.
-const VECTORS: usize = 2;
+/// Vectors of points per block: four independent logarithm chains per center (measured
+/// against two on the rbf bench, 2 threads: 26.3 against 27.3 ms medians; one center at a
+/// time with two vectors: 30.7 ms).
+const VECTORS: usize = 4;
+
+/// Centers per tile of the evaluation's kernel buffers (3 · TILE · VECTORS vectors, 12 KiB
+/// with AVX2: they stay in L1 cache).
+const TILE: usize = 32;
 
 /// Largest lane count (AVX-512: 8 doubles).
 const MAX_LANES: usize = 8;
@@ -185,6 +198,12 @@ impl WithSimd for EvalChunk<'_> {
         let n = core.cx.len();
         let (cx, cy, wx, wy) = (&core.cx[..n], &core.cy[..n], &core.hwx[..n], &core.hwy[..n]);
         let splat = |v: f64| simd.splat_f64s(v);
+        // Per tile of centers: r² (then ψ in place), s and k of the logarithm, VECTORS
+        // vectors per center.
+        let zero = splat(0.0);
+        let mut kbuf = [zero; TILE * VECTORS];
+        let mut sbuf = [zero; TILE * VECTORS];
+        let mut dbuf = [zero; TILE * VECTORS];
         for (pb, ob) in self.points.chunks(block).zip(self.out.chunks_mut(block)) {
             // A short tail block repeats its last point; the extra lanes are discarded.
             let mut xs = [0.0f64; VECTORS * MAX_LANES];
@@ -198,20 +217,54 @@ impl WithSimd for EvalChunk<'_> {
                 std::array::from_fn(|v| simd.partial_load_f64s(&xs[v * lanes..(v + 1) * lanes]));
             let py: [S::f64s; VECTORS] =
                 std::array::from_fn(|v| simd.partial_load_f64s(&ys[v * lanes..(v + 1) * lanes]));
-            let mut ax = [splat(0.0); VECTORS];
-            let mut ay = [splat(0.0); VECTORS];
-            for i in 0..n {
-                let (cxi, cyi, wxi, wyi) = (splat(cx[i]), splat(cy[i]), splat(wx[i]), splat(wy[i]));
-                let r2: [S::f64s; VECTORS] = std::array::from_fn(|v| {
-                    let dx = simd.sub_f64s(px[v], cxi);
-                    let dy = simd.sub_f64s(py[v], cyi);
-                    simd.mul_add_f64s(dx, dx, simd.mul_f64s(dy, dy))
-                });
-                let ln = ln_simd_n(simd, r2);
-                for v in 0..VECTORS {
-                    let k = simd.mul_f64s(r2[v], ln[v]);
-                    ax[v] = simd.mul_add_f64s(wxi, k, ax[v]);
-                    ay[v] = simd.mul_add_f64s(wyi, k, ay[v]);
+            let mut ax = [zero; VECTORS];
+            let mut ay = [zero; VECTORS];
+            for t0 in (0..n).step_by(TILE) {
+                let len = TILE.min(n - t0) * VECTORS;
+                let (kb, sb, db) = (&mut kbuf[..len], &mut sbuf[..len], &mut dbuf[..len]);
+                // Three passes over the tile instead of one per center: each pass is a short
+                // loop without a carried dependency, so the out-of-order core overlaps many
+                // centers' logarithms; one center's whole chain (~60 cycles, the division
+                // ~13 of them) was more than the scheduler could hide.
+                let centers = t0..t0 + len / VECTORS;
+                for (((k, s), d), i) in kb
+                    .chunks_exact_mut(VECTORS)
+                    .zip(sb.chunks_exact_mut(VECTORS))
+                    .zip(db.chunks_exact_mut(VECTORS))
+                    .zip(centers.clone())
+                {
+                    let (cxi, cyi) = (splat(cx[i]), splat(cy[i]));
+                    let r2: [S::f64s; VECTORS] = std::array::from_fn(|v| {
+                        let dx = simd.sub_f64s(px[v], cxi);
+                        let dy = simd.sub_f64s(py[v], cyi);
+                        simd.mul_add_f64s(dx, dx, simd.mul_f64s(dy, dy))
+                    });
+                    let (sv, dk) = ln_reduce(simd, r2);
+                    k.copy_from_slice(&r2);
+                    s.copy_from_slice(&sv);
+                    d.copy_from_slice(&dk);
+                }
+                for ((k, s), d) in kb
+                    .chunks_exact_mut(VECTORS)
+                    .zip(sb.chunks_exact(VECTORS))
+                    .zip(db.chunks_exact(VECTORS))
+                {
+                    let ln = ln_finish::<S, VECTORS>(
+                        simd,
+                        std::array::from_fn(|v| s[v]),
+                        std::array::from_fn(|v| d[v]),
+                    );
+                    for v in 0..VECTORS {
+                        k[v] = simd.mul_f64s(k[v], ln[v]);
+                    }
+                }
+                // Accumulated in center order, as one center at a time would.
+                for (k, i) in kb.chunks_exact(VECTORS).zip(centers) {
+                    let (wxi, wyi) = (splat(wx[i]), splat(wy[i]));
+                    for v in 0..VECTORS {
+                        ax[v] = simd.mul_add_f64s(wxi, k[v], ax[v]);
+                        ay[v] = simd.mul_add_f64s(wyi, k[v], ay[v]);
+                    }
                 }
             }
             let p = &core.poly;
@@ -413,6 +466,56 @@ mod tests {
                     bits(&run(&|op| Simd::vectorize(v4, op))),
                     bits(&scalar),
                     "AVX-512"
+                );
+            }
+        }
+    }
+
+    /// The tiled passes compute exactly what a plain center-by-center sum does: the same
+    /// operations in the same order, for center counts below, at and across tile borders.
+    #[test]
+    fn evaluation_equals_a_center_by_center_sum() {
+        let f = |i: usize, a: f64| (i as f64 * a).sin();
+        for n in [1, 5, TILE - 1, TILE, TILE + 1, 2 * TILE + 7, 3 * TILE] {
+            let core = Core {
+                shift: [0.05, 0.1],
+                inv_scale: 0.8,
+                cx: (0..n).map(|i| f(i, 0.7)).collect(),
+                cy: (0..n).map(|i| f(i, 1.3)).collect(),
+                hwx: (0..n).map(|i| f(i, 2.9)).collect(),
+                hwy: (0..n).map(|i| f(i, 0.3) - 0.1).collect(),
+                poly: [
+                    [0.3, -1.0],
+                    [1.0, 0.2],
+                    [-0.5, 0.7],
+                    [0.01, 0.0],
+                    [0.2, 0.3],
+                    [-0.4, 0.05],
+                ],
+            };
+            let points: Vec<[f64; 2]> = (0..45).map(|i| [2.0 * f(i, 0.31), f(i, 0.77)]).collect();
+            let mut out = vec![[f64::NAN; 2]; points.len()];
+            core.eval_chunk(&points, &mut out);
+            for (p, o) in points.iter().zip(&out) {
+                let x = (p[0] - core.shift[0]) * core.inv_scale;
+                let y = (p[1] - core.shift[1]) * core.inv_scale;
+                let (mut ax, mut ay) = (0.0f64, 0.0f64);
+                for i in 0..n {
+                    let (dx, dy) = (x - core.cx[i], y - core.cy[i]);
+                    let r2 = dx.mul_add(dx, dy * dy);
+                    let k = r2 * ln_scalar(r2);
+                    ax = core.hwx[i].mul_add(k, ax);
+                    ay = core.hwy[i].mul_add(k, ay);
+                }
+                let m = [1.0, x, y, x * x, x * y, y * y];
+                let want: [f64; 2] = std::array::from_fn(|d| {
+                    let q = (1..6).fold(core.poly[0][d], |q, k| core.poly[k][d].mul_add(m[k], q));
+                    [ax, ay][d] + q
+                });
+                assert_eq!(
+                    [o[0].to_bits(), o[1].to_bits()],
+                    want.map(f64::to_bits),
+                    "n = {n}"
                 );
             }
         }
