@@ -142,13 +142,13 @@ pub(crate) fn psi_from_r2(r2: f64) -> f64 {
     0.5 * r2_ln_r2_simd(simd, r2)
 }
 
-/// Vectors of points per block: four independent logarithm chains per center (measured
-/// against two on the rbf bench, 2 threads: 26.3 against 27.3 ms medians; one center at a
-/// time with two vectors: 30.7 ms).
+/// Vectors of points per block: four independent chains per center (in interleaved runs of
+/// the rbf bench as fast as two or a little faster; the accumulators and points still fit the
+/// registers).
 const VECTORS: usize = 4;
 
-/// Centers per tile of the evaluation's kernel buffers (3 · TILE · VECTORS vectors, 12 KiB
-/// with AVX2: they stay in L1 cache).
+/// Centers per tile of the evaluation's buffers (3 · TILE · VECTORS vectors, 12 KiB with
+/// AVX2: they stay in L1 cache).
 const TILE: usize = 32;
 
 /// Largest lane count (AVX-512: 8 doubles).
@@ -198,8 +198,7 @@ impl WithSimd for EvalChunk<'_> {
         let n = core.cx.len();
         let (cx, cy, wx, wy) = (&core.cx[..n], &core.cy[..n], &core.hwx[..n], &core.hwy[..n]);
         let splat = |v: f64| simd.splat_f64s(v);
-        // Per tile of centers: r² (then ψ in place), s and k of the logarithm, VECTORS
-        // vectors per center.
+        // Per tile of centers: r², and s and k of the logarithm, VECTORS vectors per center.
         let zero = splat(0.0);
         let mut kbuf = [zero; TILE * VECTORS];
         let mut sbuf = [zero; TILE * VECTORS];
@@ -222,10 +221,10 @@ impl WithSimd for EvalChunk<'_> {
             for t0 in (0..n).step_by(TILE) {
                 let len = TILE.min(n - t0) * VECTORS;
                 let (kb, sb, db) = (&mut kbuf[..len], &mut sbuf[..len], &mut dbuf[..len]);
-                // Three passes over the tile instead of one per center: each pass is a short
-                // loop without a carried dependency, so the out-of-order core overlaps many
-                // centers' logarithms; one center's whole chain (~60 cycles, the division
-                // ~13 of them) was more than the scheduler could hide.
+                // Two passes over the tile instead of one per center: the first, up to the
+                // log's division, is a short loop without a carried dependency, so the
+                // out-of-order core overlaps many centers' divisions; one center's whole chain
+                // (~60 cycles, the division ~13 of them) was more than it could hide.
                 let centers = t0..t0 + len / VECTORS;
                 for (((k, s), d), i) in kb
                     .chunks_exact_mut(VECTORS)
@@ -244,26 +243,24 @@ impl WithSimd for EvalChunk<'_> {
                     s.copy_from_slice(&sv);
                     d.copy_from_slice(&dk);
                 }
-                for ((k, s), d) in kb
-                    .chunks_exact_mut(VECTORS)
+                // Then the series and the weighted sums, accumulated in center order as one
+                // center at a time would (2·VECTORS independent chains).
+                for (((k, s), d), i) in kb
+                    .chunks_exact(VECTORS)
                     .zip(sb.chunks_exact(VECTORS))
                     .zip(db.chunks_exact(VECTORS))
+                    .zip(centers)
                 {
                     let ln = ln_finish::<S, VECTORS>(
                         simd,
                         std::array::from_fn(|v| s[v]),
                         std::array::from_fn(|v| d[v]),
                     );
-                    for v in 0..VECTORS {
-                        k[v] = simd.mul_f64s(k[v], ln[v]);
-                    }
-                }
-                // Accumulated in center order, as one center at a time would.
-                for (k, i) in kb.chunks_exact(VECTORS).zip(centers) {
                     let (wxi, wyi) = (splat(wx[i]), splat(wy[i]));
                     for v in 0..VECTORS {
-                        ax[v] = simd.mul_add_f64s(wxi, k[v], ax[v]);
-                        ay[v] = simd.mul_add_f64s(wyi, k[v], ay[v]);
+                        let kv = simd.mul_f64s(k[v], ln[v]);
+                        ax[v] = simd.mul_add_f64s(wxi, kv, ax[v]);
+                        ay[v] = simd.mul_add_f64s(wyi, kv, ay[v]);
                     }
                 }
             }
