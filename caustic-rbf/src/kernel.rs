@@ -402,17 +402,15 @@ mod tests {
             .collect()
     }
 
-    /// Scalar, AVX2+FMA and AVX-512 paths (those the CPU has) give the same bits.
-    #[test]
-    fn every_instruction_set_computes_the_same_bits() {
-        let n = 37;
+    /// A spline core with n centers on a deterministic pseudo-random pattern.
+    fn sample_core(n: usize, shift: [f64; 2], inv_scale: f64, wx_scale: f64) -> Core {
         let f = |i: usize, a: f64| (i as f64 * a).sin();
-        let core = Core {
-            shift: [0.1, -0.2],
-            inv_scale: 0.5,
+        Core {
+            shift,
+            inv_scale,
             cx: (0..n).map(|i| f(i, 0.7)).collect(),
             cy: (0..n).map(|i| f(i, 1.3)).collect(),
-            hwx: (0..n).map(|i| f(i, 2.9) * 10.0).collect(),
+            hwx: (0..n).map(|i| f(i, 2.9) * wx_scale).collect(),
             hwy: (0..n).map(|i| f(i, 0.3) - 0.1).collect(),
             poly: [
                 [0.3, -1.0],
@@ -422,7 +420,14 @@ mod tests {
                 [0.2, 0.3],
                 [-0.4, 0.05],
             ],
-        };
+        }
+    }
+
+    /// Scalar, AVX2+FMA and AVX-512 paths (those the CPU has) give the same bits.
+    #[test]
+    fn every_instruction_set_computes_the_same_bits() {
+        let f = |i: usize, a: f64| (i as f64 * a).sin();
+        let core = sample_core(37, [0.1, -0.2], 0.5, 10.0);
         // 53 points: several full blocks and a ragged tail; two land exactly on centers
         let mut points: Vec<[f64; 2]> = (0..53)
             .map(|i| [3.0 * f(i, 0.11), 2.5 * f(i, 0.57)])
@@ -474,22 +479,7 @@ mod tests {
     fn evaluation_equals_a_center_by_center_sum() {
         let f = |i: usize, a: f64| (i as f64 * a).sin();
         for n in [1, 5, TILE - 1, TILE, TILE + 1, 2 * TILE + 7, 3 * TILE] {
-            let core = Core {
-                shift: [0.05, 0.1],
-                inv_scale: 0.8,
-                cx: (0..n).map(|i| f(i, 0.7)).collect(),
-                cy: (0..n).map(|i| f(i, 1.3)).collect(),
-                hwx: (0..n).map(|i| f(i, 2.9)).collect(),
-                hwy: (0..n).map(|i| f(i, 0.3) - 0.1).collect(),
-                poly: [
-                    [0.3, -1.0],
-                    [1.0, 0.2],
-                    [-0.5, 0.7],
-                    [0.01, 0.0],
-                    [0.2, 0.3],
-                    [-0.4, 0.05],
-                ],
-            };
+            let core = sample_core(n, [0.05, 0.1], 0.8, 1.0);
             let points: Vec<[f64; 2]> = (0..45).map(|i| [2.0 * f(i, 0.31), f(i, 0.77)]).collect();
             let mut out = vec![[f64::NAN; 2]; points.len()];
             core.eval_chunk(&points, &mut out);
