@@ -33,7 +33,10 @@
 //!    of a random point and its m/3 nearest neighbours, repair by (at most 3 steps of)
 //!    Frank–Wolfe, from the incumbent's G (updated) and LAP prices, and the swap search; keep
 //!    the result when it lowers E. Seeded, a fixed number of rounds and a fixed pairing, so
-//!    the result depends on neither timing nor thread count.
+//!    the result depends on neither timing nor thread count. (It may depend on the CPU, which
+//!    no test here covers: faer picks its matrix-product kernels by instruction set, AVX2 or
+//!    AVX-512, whose blocking may round G differently in the last bits, and that can steer a
+//!    LAP or a swap elsewhere.)
 //!
 //! E is recomputed from scratch at every start and at the end; a swap is accepted only when
 //! its exact delta is below −10⁻¹² · E. The m×m work buffers of one assignment are recycled
