@@ -200,7 +200,7 @@ impl WithSimd for EvalChunk<'_> {
         let splat = |v: f64| simd.splat_f64s(v);
         // Per tile of centers: r², and s and k of the logarithm, VECTORS vectors per center.
         let zero = splat(0.0);
-        let mut kbuf = [zero; TILE * VECTORS];
+        let mut rbuf = [zero; TILE * VECTORS];
         let mut sbuf = [zero; TILE * VECTORS];
         let mut dbuf = [zero; TILE * VECTORS];
         for (pb, ob) in self.points.chunks(block).zip(self.out.chunks_mut(block)) {
@@ -220,13 +220,13 @@ impl WithSimd for EvalChunk<'_> {
             let mut ay = [zero; VECTORS];
             for t0 in (0..n).step_by(TILE) {
                 let len = TILE.min(n - t0) * VECTORS;
-                let (kb, sb, db) = (&mut kbuf[..len], &mut sbuf[..len], &mut dbuf[..len]);
+                let (rb, sb, db) = (&mut rbuf[..len], &mut sbuf[..len], &mut dbuf[..len]);
                 // Two passes over the tile instead of one per center: the first, up to the
                 // log's division, is a short loop without a carried dependency, so the
                 // out-of-order core overlaps many centers' divisions; one center's whole chain
                 // (~60 cycles, the division ~13 of them) was more than it could hide.
                 let centers = t0..t0 + len / VECTORS;
-                for (((k, s), d), i) in kb
+                for (((r, s), d), i) in rb
                     .chunks_exact_mut(VECTORS)
                     .zip(sb.chunks_exact_mut(VECTORS))
                     .zip(db.chunks_exact_mut(VECTORS))
@@ -239,13 +239,13 @@ impl WithSimd for EvalChunk<'_> {
                         simd.mul_add_f64s(dx, dx, simd.mul_f64s(dy, dy))
                     });
                     let (sv, dk) = ln_reduce(simd, r2);
-                    k.copy_from_slice(&r2);
+                    r.copy_from_slice(&r2);
                     s.copy_from_slice(&sv);
                     d.copy_from_slice(&dk);
                 }
                 // Then the series and the weighted sums, accumulated in center order as one
                 // center at a time would (2·VECTORS independent chains).
-                for (((k, s), d), i) in kb
+                for (((r, s), d), i) in rb
                     .chunks_exact(VECTORS)
                     .zip(sb.chunks_exact(VECTORS))
                     .zip(db.chunks_exact(VECTORS))
@@ -258,7 +258,7 @@ impl WithSimd for EvalChunk<'_> {
                     );
                     let (wxi, wyi) = (splat(wx[i]), splat(wy[i]));
                     for v in 0..VECTORS {
-                        let kv = simd.mul_f64s(k[v], ln[v]);
+                        let kv = simd.mul_f64s(r[v], ln[v]);
                         ax[v] = simd.mul_add_f64s(wxi, kv, ax[v]);
                         ay[v] = simd.mul_add_f64s(wyi, kv, ay[v]);
                     }
