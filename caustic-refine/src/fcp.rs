@@ -75,6 +75,7 @@
 
 use crate::heap::{Entry, GlobalQueue, Groups, NEAR_K, NIL, Prio};
 use crate::positions::Positions;
+use crate::prefetch::Prefetch;
 use crate::tree::{Scratch, Tree, dist2};
 use crate::{Point, RefineError, validate_bijective};
 
@@ -92,6 +93,15 @@ const REQUERY_K: usize = 2;
 /// Θ(m²). Cachegrind, 100k inputs (1 thread): noise 493 → 462 M instructions; blend bench
 /// inputs within 0.1 %.
 const EAGER_MAX: usize = 2;
+
+/// How many places ahead in the level-2 queue's sorted part the loop prefetches: the slots
+/// of the group `PF_FAR` ahead, the entry and leaf of the one `PF_FAR / 2` ahead, the
+/// output slot of the one `PF_FAR / 4` ahead (each stage reads what an earlier one asked
+/// for). 100k `noise` inputs, in-process A/B, 2 threads: the loop 10–16 % faster; 8 and 32
+/// measured the same within the noise. Groups of other inputs leave the sorted part early
+/// (blend inputs: nearly every top comes from the dynamic heap), where prefetching its
+/// next tops measured nothing.
+const PF_FAR: usize = 16;
 
 /// Counters of one farthest-closest run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -269,7 +279,28 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     let mut perm = vec![usize::MAX; m];
     let mut matched = 0;
     let mut small: Vec<u32> = Vec::with_capacity(EAGER_MAX);
+    let pf = Prefetch::new();
     while matched < m {
+        // The memory of the next static tops, in stages (a hint only: whether a guess
+        // proves right never changes a result).
+        if let Some(g) = gh.upcoming(PF_FAR) {
+            pf.at(&root, g as usize);
+            pf.at(gh.static_slots(), g as usize);
+            pf.at(&b_rest, g as usize);
+            tree.prefetch_slot(&pf, g);
+        }
+        if let Some(g) = gh.upcoming(PF_FAR / 2) {
+            if let Some(&r) = root.get(g as usize) {
+                pf.at(&groups.e, r as usize);
+            }
+            tree.prefetch_leaf(&pf, g);
+        }
+        if let Some(g) = gh.upcoming(PF_FAR / 4)
+            && let Some(&r) = root.get(g as usize)
+            && let Some(x) = groups.e.get(r as usize)
+        {
+            pf.at(&perm, x.irep as usize);
+        }
         let g = gh.top().expect("unmatched sources have entries");
         let e = root[g as usize];
         let ent = groups.e[e as usize];

@@ -144,6 +144,19 @@ impl GlobalQueue {
         }
     }
 
+    /// The group `ahead` places after the head of the sorted part (stale or not): a guess
+    /// at an upcoming top, for prefetching.
+    #[inline]
+    pub fn upcoming(&self, ahead: usize) -> Option<u32> {
+        self.sorted.get(self.head + ahead).map(|&(_, g)| g)
+    }
+
+    /// `static_at`, for prefetching.
+    #[inline]
+    pub fn static_slots(&self) -> &[u32] {
+        &self.static_at
+    }
+
     /// Whether `p` ranks above every group's top.
     #[inline]
     pub fn is_above_all(&mut self, p: &Prio) -> bool {

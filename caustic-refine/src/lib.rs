@@ -53,6 +53,7 @@ mod heap;
 mod inverse_cdf;
 mod kdtree;
 mod positions;
+mod prefetch;
 mod random;
 mod tree;
 

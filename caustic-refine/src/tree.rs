@@ -365,6 +365,31 @@ impl Tree {
         }
     }
 
+    /// Prefetch what matching and removing `slot` reads first (stage 1: the slot's own
+    /// arrays).
+    #[inline(always)]
+    pub fn prefetch_slot(&self, pf: &crate::prefetch::Prefetch, slot: u32) {
+        let s = slot as usize;
+        pf.at(&self.xs, s);
+        pf.at(&self.ys, s);
+        pf.at(&self.keys, s);
+        pf.at(&self.leaf_of, s);
+    }
+
+    /// Stage 2 of [`prefetch_slot`](Self::prefetch_slot): the slot's leaf and its parent.
+    #[inline(always)]
+    pub fn prefetch_leaf(&self, pf: &crate::prefetch::Prefetch, slot: u32) {
+        let Some(&leaf) = self.leaf_of.get(slot as usize) else {
+            return;
+        };
+        pf.at(&self.leaves, leaf as usize);
+        if let Some(&up) = self.leaf_up.get(leaf as usize)
+            && up != NIL
+        {
+            pf.at(&self.inner, (up >> 1) as usize);
+        }
+    }
+
     /// The tie-break key of a slot (DEAD once removed).
     #[inline(always)]
     pub fn key(&self, slot: u32) -> u32 {
