@@ -103,6 +103,11 @@ const EAGER_MAX: usize = 2;
 /// next tops measured nothing.
 const PF_FAR: usize = 16;
 
+/// Target positions from which the loop prefetches. Below, its arrays sit in L2 and the
+/// hints only cost instructions (7,060 `noise` inputs: +2.4 % under cachegrind, no
+/// measurable time either way).
+const PF_MIN: usize = 1 << 14;
+
 /// Counters of one farthest-closest run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FcpStats {
@@ -280,22 +285,24 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     let mut matched = 0;
     let mut small: Vec<u32> = Vec::with_capacity(EAGER_MAX);
     let pf = Prefetch::new();
+    let prefetching = nb >= PF_MIN;
     while matched < m {
         // The memory of the next static tops, in stages (a hint only: whether a guess
         // proves right never changes a result).
-        if let Some(g) = gh.upcoming(PF_FAR) {
+        if prefetching && let Some(g) = gh.upcoming(PF_FAR) {
             pf.at(&root, g as usize);
             pf.at(gh.static_slots(), g as usize);
             pf.at(&b_rest, g as usize);
             tree.prefetch_slot(&pf, g);
         }
-        if let Some(g) = gh.upcoming(PF_FAR / 2) {
+        if prefetching && let Some(g) = gh.upcoming(PF_FAR / 2) {
             if let Some(&r) = root.get(g as usize) {
                 pf.at(&groups.e, r as usize);
             }
             tree.prefetch_leaf(&pf, g);
         }
-        if let Some(g) = gh.upcoming(PF_FAR / 4)
+        if prefetching
+            && let Some(g) = gh.upcoming(PF_FAR / 4)
             && let Some(&r) = root.get(g as usize)
             && let Some(x) = groups.e.get(r as usize)
         {

@@ -105,6 +105,18 @@ fn expected_for_single_target(from: &[[f64; 2]], b: [f64; 2]) -> Vec<usize> {
     perm
 }
 
+/// Large enough (≥ 16384 target positions) for the loop's prefetching path, which must
+/// change nothing.
+#[test]
+fn a_set_above_the_prefetching_size_equals_brute_force() {
+    let b = caustic_like(16_500, 51);
+    let near = jitter(&b, 0.003, 52);
+    assert_eq!(
+        fast(&near, &b),
+        farthest_closest_brute_force(&near, &b).unwrap()
+    );
+}
+
 #[test]
 fn ten_thousand_identical_points() {
     let m = 10_000;
