@@ -73,6 +73,8 @@
 //! (the target's tree key, i.e. its smallest unmatched index, when it was queried) detects
 //! this and the winner is re-queried for the tie-break before it is matched.
 
+use std::sync::Mutex;
+
 use crate::heap::{Entry, GlobalQueue, Groups, NEAR_K, NIL, Prio};
 use crate::positions::Positions;
 use crate::prefetch::Prefetch;
@@ -176,18 +178,23 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     };
 
     // Initial pass: every source position's K nearest target positions, as its entry.
-    let e = tree.nearest_k_map::<NEAR_K, _>(&ip.xy, |p, (slots, d2s, _)| Entry {
-        key: exact_key(d2s[0]),
-        lazy: 0,
-        d2: d2s[0],
-        irep: irep(p, &i_cur),
-        bpos: slots[0],
-        stamp: tree.key(slots[0]),
-        left: NIL,
-        right: NIL,
-        near: slots,
-        dups: ip.start[p + 1] - ip.start[p] - 1,
-    });
+    let mut e = take_spare_entries();
+    tree.nearest_k_into::<NEAR_K, _>(
+        &ip.xy,
+        |p, (slots, d2s, _)| Entry {
+            key: exact_key(d2s[0]),
+            lazy: 0,
+            d2: d2s[0],
+            irep: irep(p, &i_cur),
+            bpos: slots[0],
+            stamp: tree.key(slots[0]),
+            left: NIL,
+            right: NIL,
+            near: slots,
+            dups: ip.start[p + 1] - ip.start[p] - 1,
+        },
+        &mut e,
+    );
     stats.queries += ni;
     stats.tree_queries += ni;
     let mut groups = Groups {
@@ -447,7 +454,32 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
             refresh(&mut gh, &groups, &root, w);
         }
     }
+    keep_spare_entries(groups.e);
     (perm, stats)
+}
+
+/// The entry arena of an earlier run, kept for the next: written afresh, its pages cost
+/// page faults (about 3.8 µs each on the development VM; 100k sources: 1,560 pages, about
+/// 6 ms a run, most of the run's faults), and refinement runs again every blended
+/// iteration. Results never depend on it (every entry is written before it is read).
+static SPARE_ENTRIES: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
+
+/// Entries kept between runs at most (64 MiB; 2²⁰ sources).
+const SPARE_ENTRIES_MAX: usize = 1 << 20;
+
+fn take_spare_entries() -> Vec<Entry> {
+    std::mem::take(&mut *SPARE_ENTRIES.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
+fn keep_spare_entries(mut v: Vec<Entry>) {
+    if v.capacity() > SPARE_ENTRIES_MAX {
+        return;
+    }
+    v.clear();
+    let mut spare = SPARE_ENTRIES.lock().unwrap_or_else(|e| e.into_inner());
+    if spare.capacity() < v.capacity() {
+        *spare = v;
+    }
 }
 
 /// Reset entry `e` and insert it into group `s`: an exact answer when `bpos == s` (the

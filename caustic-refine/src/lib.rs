@@ -240,6 +240,10 @@ pub fn by_name(name: &str) -> Result<Box<dyn Refiner + Send + Sync>, RefineError
 /// it returns Alg. 2's argmax at every step is in the source (`fcp.rs`). The initial
 /// nearest-neighbour pass runs on rayon; the result does not depend on the thread count.
 ///
+/// Memory: 64 bytes a distinct source position for the candidates, which a run leaves to the
+/// next (up to 2²⁰ positions, 64 MiB, for the whole process): refinement runs again every
+/// blended iteration, and a fresh arena costs its page faults. Results never depend on it.
+///
 /// ```
 /// use caustic_refine::{FarthestClosest, Refiner};
 /// let from = [[0.0, 0.0], [1.0, 0.0], [5.0, 0.0]];

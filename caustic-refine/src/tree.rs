@@ -405,20 +405,27 @@ impl Tree {
     /// Nearest live point for every query, in parallel (each answer is a pure function of
     /// the tree and the query, so the result does not depend on the number of threads).
     pub fn nearest_all(&self, queries: &[Point]) -> Vec<Option<(u32, f64)>> {
-        self.nearest_k_map::<1, _>(queries, |_, (s, d, c)| (c > 0).then_some((s[0], d[0])))
+        let mut out = Vec::new();
+        self.nearest_k_into::<1, _>(
+            queries,
+            |_, (s, d, c)| (c > 0).then_some((s[0], d[0])),
+            &mut out,
+        );
+        out
     }
 
-    /// `f(k, nearest_k(queries[k]))` for every query, in parallel runs of at least
-    /// `PAR_MIN / 2` queries, collected straight into the returned vector (one allocation,
-    /// no per-run buffers). Within a run each search starts at the leaf of the previous
-    /// query's answer, which is cheap when consecutive queries are close (callers pass them
-    /// in Morton order); answers do not depend on the hint, so they depend on neither the
-    /// runs nor the thread count.
-    pub fn nearest_k_map<const K: usize, T: Send>(
+    /// `out[k] = f(k, nearest_k(queries[k]))` for every query, in parallel runs of at least
+    /// `PAR_MIN / 2` queries, written straight into `out` (cleared first; its allocation is
+    /// reused when large enough, no per-run buffers). Within a run each search starts at the
+    /// leaf of the previous query's answer, which is cheap when consecutive queries are close
+    /// (callers pass them in Morton order); answers do not depend on the hint, so they depend
+    /// on neither the runs nor the thread count.
+    pub fn nearest_k_into<const K: usize, T: Send>(
         &self,
         queries: &[Point],
         f: impl Fn(usize, ([u32; K], [f64; K], usize)) -> T + Sync,
-    ) -> Vec<T> {
+        out: &mut Vec<T>,
+    ) {
         let one = |(hint, scratch): &mut (Option<u32>, Scratch), k: usize, q: Point| {
             let r = match *hint {
                 Some(h) => self.nearest_k_from::<K>(q, h, scratch),
@@ -431,18 +438,20 @@ impl Tree {
         };
         if queries.len() < PAR_MIN {
             let mut state = (None, Scratch::default());
-            queries
-                .iter()
-                .enumerate()
-                .map(|(k, &q)| one(&mut state, k, q))
-                .collect()
+            out.clear();
+            out.extend(
+                queries
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &q)| one(&mut state, k, q)),
+            );
         } else {
             queries
                 .par_iter()
                 .enumerate()
                 .with_min_len(PAR_MIN / 2)
                 .map_init(|| (None, Scratch::default()), |st, (k, &q)| one(st, k, q))
-                .collect()
+                .collect_into_vec(out);
         }
     }
 

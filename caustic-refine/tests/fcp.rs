@@ -117,6 +117,21 @@ fn a_set_above_the_prefetching_size_equals_brute_force() {
     );
 }
 
+/// A run leaves its candidate arena to the next; whatever it held must never show.
+#[test]
+fn arenas_left_by_earlier_runs_never_show_in_a_result() {
+    let big = caustic_like(2500, 61);
+    let big_i = jitter(&big, 0.01, 62);
+    let small = uniform(300, 63);
+    let small_i = uniform(300, 64);
+    let expect_big = farthest_closest_brute_force(&big_i, &big).unwrap();
+    let expect_small = farthest_closest_brute_force(&small_i, &small).unwrap();
+    for _ in 0..3 {
+        assert_eq!(fast(&big_i, &big), expect_big);
+        assert_eq!(fast(&small_i, &small), expect_small);
+    }
+}
+
 #[test]
 fn ten_thousand_identical_points() {
     let m = 10_000;
