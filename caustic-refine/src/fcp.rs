@@ -206,13 +206,14 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
         let g = groups.e[p as usize].bpos;
         root[g as usize] = groups.meld(root[g as usize], p, g);
     }
-    let mut gh = GlobalQueue::new(
-        nb,
+    // sized up front: collecting a filter grows the vector by doubling, copying it each time
+    let mut initial = Vec::with_capacity(nb);
+    initial.extend(
         (0..nb as u32)
             .filter(|&g| root[g as usize] != NIL)
-            .map(|g| (groups.prio(root[g as usize], g), g))
-            .collect(),
+            .map(|g| (groups.prio(root[g as usize], g), g)),
     );
+    let mut gh = GlobalQueue::new(nb, initial);
     let refresh = |gh: &mut GlobalQueue, groups: &Groups, root: &[u32], g: u32| {
         let r = root[g as usize];
         gh.set(g, (r != NIL).then(|| groups.prio(r, g)));
