@@ -10,6 +10,14 @@ fn fast(from: &[[f64; 2]], to: &[[f64; 2]]) -> Vec<usize> {
     FarthestClosest::new().matching(from, to).unwrap().0
 }
 
+/// The fast path equals the brute force on these sets.
+fn assert_equals_brute_force(from: &[[f64; 2]], to: &[[f64; 2]]) {
+    assert_eq!(
+        fast(from, to),
+        farthest_closest_brute_force(from, to).unwrap()
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
@@ -51,15 +59,9 @@ fn realistic_sets_equal_brute_force() {
     for (m, seed) in [(1000, 1), (2500, 2)] {
         let b = caustic_like(m, seed);
         let near = jitter(&b, 0.01, seed + 10);
-        assert_eq!(
-            fast(&near, &b),
-            farthest_closest_brute_force(&near, &b).unwrap()
-        );
+        assert_equals_brute_force(&near, &b);
         let resample = caustic_like(m, seed + 20);
-        assert_eq!(
-            fast(&resample, &b),
-            farthest_closest_brute_force(&resample, &b).unwrap()
-        );
+        assert_equals_brute_force(&resample, &b);
     }
 }
 
@@ -70,10 +72,7 @@ fn far_and_scaled_sets_equal_brute_force() {
         .iter()
         .map(|p| [p[0] + 1000.0, p[1]])
         .collect();
-    assert_eq!(
-        fast(&far, &b),
-        farthest_closest_brute_force(&far, &b).unwrap()
-    );
+    assert_equals_brute_force(&far, &b);
     // huge and tiny coordinate scales (the key quantum follows the data)
     for s in [1e-120, 1e-9, 1e9, 1e140] {
         let a: Vec<[f64; 2]> = uniform(300, 7)
@@ -111,10 +110,7 @@ fn expected_for_single_target(from: &[[f64; 2]], b: [f64; 2]) -> Vec<usize> {
 fn a_set_above_the_prefetching_size_equals_brute_force() {
     let b = caustic_like(16_500, 51);
     let near = jitter(&b, 0.003, 52);
-    assert_eq!(
-        fast(&near, &b),
-        farthest_closest_brute_force(&near, &b).unwrap()
-    );
+    assert_equals_brute_force(&near, &b);
 }
 
 /// A run leaves its candidate arena to the next; whatever it held must never show.
@@ -148,10 +144,7 @@ fn ten_thousand_identical_points() {
     let f = fast(&same, &spread);
     assert!(is_bijection(&f, m));
     let small = &spread[..1500];
-    assert_eq!(
-        fast(&same[..1500], small),
-        farthest_closest_brute_force(&same[..1500], small).unwrap()
-    );
+    assert_equals_brute_force(&same[..1500], small);
 }
 
 #[test]
@@ -171,7 +164,7 @@ fn heavy_duplicates_mixed_with_distinct_points() {
             .collect()
     };
     let (a, b) = (mk(21), mk(22));
-    assert_eq!(fast(&a, &b), farthest_closest_brute_force(&a, &b).unwrap());
+    assert_equals_brute_force(&a, &b);
 }
 
 #[test]
