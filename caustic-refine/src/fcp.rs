@@ -297,24 +297,25 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     while matched < m {
         // The memory of the next static tops, in stages (a hint only: whether a guess
         // proves right never changes a result).
-        if prefetching && let Some(g) = gh.upcoming(PF_FAR) {
-            pf.at(&root, g as usize);
-            pf.at(gh.static_slots(), g as usize);
-            pf.at(&b_rest, g as usize);
-            tree.prefetch_slot(&pf, g);
-        }
-        if prefetching && let Some(g) = gh.upcoming(PF_FAR / 2) {
-            if let Some(&r) = root.get(g as usize) {
-                pf.at(&groups.e, r as usize);
+        if prefetching {
+            if let Some(g) = gh.upcoming(PF_FAR) {
+                pf.at(&root, g as usize);
+                pf.at(gh.static_slots(), g as usize);
+                pf.at(&b_rest, g as usize);
+                tree.prefetch_slot(&pf, g);
             }
-            tree.prefetch_leaf(&pf, g);
-        }
-        if prefetching
-            && let Some(g) = gh.upcoming(PF_FAR / 4)
-            && let Some(&r) = root.get(g as usize)
-            && let Some(x) = groups.e.get(r as usize)
-        {
-            pf.at(&perm, x.irep as usize);
+            if let Some(g) = gh.upcoming(PF_FAR / 2) {
+                if let Some(&r) = root.get(g as usize) {
+                    pf.at(&groups.e, r as usize);
+                }
+                tree.prefetch_leaf(&pf, g);
+            }
+            if let Some(g) = gh.upcoming(PF_FAR / 4)
+                && let Some(&r) = root.get(g as usize)
+                && let Some(x) = groups.e.get(r as usize)
+            {
+                pf.at(&perm, x.irep as usize);
+            }
         }
         let g = gh.top().expect("unmatched sources have entries");
         let e = root[g as usize];
