@@ -9,6 +9,10 @@
 //! 2, and so does `caustic` (or `caustic bench`) without a subcommand, after printing the
 //! help on stderr; `--help` and `--version` print on stdout and exit 0.
 
+// The doc comments of the argument structs are clap's help text, plain text as printed by
+// `--help` (`x,y[,w]`, `H[i]`), not Markdown: rustdoc would read the brackets as links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 mod cmd;
 mod error;
 mod io;
