@@ -437,9 +437,9 @@ pub fn read_points(path: &Path) -> CliResult<PointSet> {
                 return Err(CliError::file(
                     path,
                     format!(
-                        "line {} has {} columns, line {} has {cols}",
+                        "line {} has {}, line {} has {cols}",
                         r.line,
-                        r.values.len(),
+                        columns(r.values.len()),
                         rows[0].line
                     ),
                 ));
@@ -714,5 +714,14 @@ mod tests {
             b"\x93NUMPY\x01\x00\x40\x00{'descr': '<f8', 'fortran_order': False, 'shape': (7,), }";
         assert_eq!(raw_npy_shape(h), Some(vec!["7"]));
         assert_eq!(raw_npy_shape(b"not numpy"), None);
+    }
+}
+
+/// "1 column", "3 columns".
+fn columns(n: usize) -> String {
+    if n == 1 {
+        "1 column".to_string()
+    } else {
+        format!("{n} columns")
     }
 }

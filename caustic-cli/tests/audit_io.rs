@@ -287,6 +287,9 @@ fn csv_formats_are_read_or_diagnosed_with_file_lines() {
     );
     let o = assign_src(&d, "ragged.csv");
     one_line(&o, 1, &["ragged.csv: line 4 has 3 columns, line 2 has 2"]);
+    std::fs::write(d.join("short.csv"), "1,2\n3\n").unwrap();
+    let o = assign_src(&d, "short.csv");
+    one_line(&o, 1, &["short.csv: line 2 has 1 column, line 1 has 2"]);
 }
 
 // --------------------------------------------------------------------------------- npy
