@@ -21,6 +21,10 @@
 //! over it may pop the wrong i. Re-querying every entry whose nearest b is removed, eagerly,
 //! is correct but costs Θ(m) queries per step when many i share one nearest b (all of I far
 //! from B), i.e. Θ(m²) overall.
+//! (Measured on the blend bench's inputs, 100k photons y(A) onto 100k samples of a letter:
+//! the eager scheme makes 18.4M re-queries, 184 per source; the bounds below need 446k
+//! queries and 812k tightenings. Its melded groups hold 7.1M entries in all, so re-bounding a
+//! whole group when it is melded would cost far more than the tightenings it saves.)
 //!
 //! We keep *upper* bounds instead. Every live target position v owns a group: the entries
 //! whose bound refers to v, in a pairing heap (`heap.rs`). Invariant (U): an entry of group
