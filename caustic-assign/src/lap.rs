@@ -479,8 +479,8 @@ const CHAINS: usize = 2;
 /// (Per-row candidate lists, exact because prices only rise — the two lowest of a list are
 /// the row's when the list's second lowest is below the least value it left out — answered
 /// only 36–47 % of the bids of `greedy` at n = 300: Frank–Wolfe's cost rows are dense near
-/// their minimum, often more than 24 columns within 1 % of the cost range; with the lists' upkeep the
-/// auction ran slower.)
+/// their minimum, often more than 24 columns within 1 % of the cost range; with the lists'
+/// upkeep the auction ran slower.)
 #[inline(always)]
 fn best_two_simd<S: Simd>(simd: S, row: &[f64], price: &[f64]) -> (usize, f64, f64) {
     let lanes = S::F64_LANES;
