@@ -669,6 +669,15 @@ pub fn write_png_gray16(dest: &Path, width: u32, height: u32, pixels: &[u16]) ->
     })
 }
 
+/// "1 column", "3 columns".
+fn columns(n: usize) -> String {
+    if n == 1 {
+        "1 column".to_string()
+    } else {
+        format!("{n} columns")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::{csv_num, dtype_name, raw_npy_shape};
@@ -714,14 +723,5 @@ mod tests {
             b"\x93NUMPY\x01\x00\x40\x00{'descr': '<f8', 'fortran_order': False, 'shape': (7,), }";
         assert_eq!(raw_npy_shape(h), Some(vec!["7"]));
         assert_eq!(raw_npy_shape(b"not numpy"), None);
-    }
-}
-
-/// "1 column", "3 columns".
-fn columns(n: usize) -> String {
-    if n == 1 {
-        "1 column".to_string()
-    } else {
-        format!("{n} columns")
     }
 }
