@@ -1,12 +1,13 @@
 //! `greedy` against POT's fused Gromov–Wasserstein on fresh instances, beyond the committed
 //! fixtures: reads the pairs and POT's rounded permutations written by
 //! `benches/peers/fgw_quality.py` and reports, per (β, norm) and overall, how often our
-//! energy is above FGW's, by how much, and our time.
+//! energy is above FGW's, by how much, and our time; also each pair where it is above
+//! paper-greedy's (Alg. 1, which `greedy` runs as a start only up to m = 128).
 //!
 //! `cargo run --release -p caustic-benches --example fgw_quality [FILE [ROUNDS]]`
 //! (FILE defaults to `target/fgw-quality.json`; ROUNDS sets `Greedy::rounds`, default automatic)
 
-use caustic_assign::{Assigner, EnergyParams, Greedy, Norm, energy};
+use caustic_assign::{Assigner, EnergyParams, Greedy, Norm, PaperGreedy, energy};
 use serde_json::Value;
 
 fn points(v: &Value) -> Vec<[f64; 2]> {
@@ -50,6 +51,7 @@ fn main() {
     let v: Value = serde_json::from_str(&text).expect("the generator's JSON");
     let mut by_setting: Vec<((f64, String), Rows)> = Vec::new();
     let mut fgw_secs = Vec::new();
+    let mut above_paper = Vec::new();
     for (k, case) in v["cases"].as_array().expect("cases").iter().enumerate() {
         let (a, b) = (points(&case["source"]), points(&case["target"]));
         for e in case["energies"].as_array().expect("energies") {
@@ -73,6 +75,18 @@ fn main() {
             let ours = g.assign(&a, &b).expect("a valid pair").info.energy;
             let ms = t.elapsed().as_secs_f64() * 1e3;
             let rel = (ours - fgw) / fgw;
+            let paper = PaperGreedy::new()
+                .beta(beta)
+                .norm(norm)
+                .assign(&a, &b)
+                .expect("a valid pair")
+                .info
+                .energy;
+            if ours > paper * (1.0 + 1e-12) {
+                above_paper.push(format!(
+                    "pair {k} β = {beta:.0e} {name}: greedy {ours:.6} paper-greedy {paper:.6}"
+                ));
+            }
             println!(
                 "pair {k:2} ({:7}, m = {}) β = {beta:.0e} {name:9}: greedy {ours:.6} FGW {fgw:.6} ({rel:+.2e}) {ms:6.1} ms",
                 case["kind"].as_str().unwrap_or("?"),
@@ -95,4 +109,13 @@ fn main() {
         summary(&all),
         median(fgw_secs) * 1e3
     );
+    println!(
+        "above paper-greedy's energy in {} of {}{}",
+        above_paper.len(),
+        all.len(),
+        if above_paper.is_empty() { "" } else { ":" }
+    );
+    for line in &above_paper {
+        println!("  {line}");
+    }
 }
