@@ -3,9 +3,9 @@
 //! * **kNN preservation**: for each photon, the share of its k = 8 nearest source neighbours
 //!   that are still among its 8 nearest neighbours in the frame, averaged over photons
 //!   (1 = every neighbourhood kept; a random shuffle gives about k/m). Neighbours come from
-//!   kiddo's kd-tree; a photon is never its own neighbour. Ties at equal distance (duplicate
-//!   positions) are broken by the tree, so they make the metric ambiguous; caustic data has
-//!   none.
+//!   caustic-refine's kd-tree (`neighbour_lists`); a photon is never its own neighbour. Ties
+//!   at equal distance go to the smaller index (a photon's duplicates first), so the metric
+//!   is a function of the positions alone; caustic data has no ties anyway.
 //! * **Tearing**: the share of the source's Delaunay edges (spade) whose length in the frame
 //!   exceeds 3× their source length. Duplicate source positions are one Delaunay vertex
 //!   (the first photon at that position), so their copies own no edge.
@@ -15,9 +15,6 @@
 //! [`Structure`] computes the source side once (neighbour lists and edges) and measures any
 //! number of frames against it; [`knn_preservation`] and [`tearing`] are one-shot calls.
 
-use std::num::NonZeroUsize;
-
-use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use rayon::prelude::*;
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
 
@@ -26,6 +23,8 @@ use crate::{BlendError, Point, What};
 
 /// Neighbours per photon of the kNN preservation metric.
 pub const KNN: usize = 8;
+/// The most neighbours per photon [`Structure::with_k`] takes.
+pub const MAX_K: usize = caustic_refine::MAX_NEIGHBOURS;
 /// Stretch factor above which a Delaunay edge counts as torn.
 pub const TEAR_RATIO: f64 = 3.0;
 
@@ -61,7 +60,7 @@ impl Structure {
         Self::with_k(source, KNN)
     }
 
-    /// As [`Structure::new`] with `k` neighbours (clamped to m − 1, at least 1).
+    /// As [`Structure::new`] with `k` neighbours (1 ..= [`MAX_K`]; clamped to m − 1).
     pub fn with_k(source: &[Point], k: usize) -> Result<Structure, BlendError> {
         validate_points(source, What::Source)?;
         let m = source.len();
@@ -77,6 +76,13 @@ impl Structure {
                 name: "k",
                 value: 0.0,
                 expected: "at least one neighbour",
+            });
+        }
+        if k > MAX_K {
+            return Err(BlendError::BadParameter {
+                name: "k",
+                value: k as f64,
+                expected: "at most 32 neighbours",
             });
         }
         let k = k.min(m - 1);
@@ -209,30 +215,11 @@ fn dist(a: Point, b: Point) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// `k` nearest neighbours of every point (itself excluded), flattened, nearest first.
+/// `k` nearest neighbours of every point (itself excluded), flattened, nearest first
+/// (`caustic_refine::neighbour_lists`: ties to the smaller index; `points` already checked).
 pub(crate) fn knn_lists(points: &[Point], k: usize) -> Result<Vec<u32>, BlendError> {
-    let tree: ImmutableKdTree<f64, 2> = ImmutableKdTree::new_from_slice(points)
-        .map_err(|e| BlendError::NeighbourIndex(e.to_string()))?;
-    let q = NonZeroUsize::new(k + 1).expect("k + 1 > 0");
-    let lists: Vec<Vec<u32>> = points
-        .par_iter()
-        .with_min_len(512)
-        .enumerate()
-        .map(|(i, p)| {
-            let found = tree
-                .query(p)
-                .nearest_n::<SquaredEuclidean<f64>>(q)
-                .execute();
-            let mut out: Vec<u32> = found
-                .iter()
-                .map(|r| r.item)
-                .filter(|&j| j as usize != i)
-                .collect();
-            out.truncate(k);
-            out
-        })
-        .collect();
-    Ok(lists.into_iter().flatten().collect())
+    caustic_refine::neighbour_lists(points, k)
+        .map_err(|e| BlendError::NeighbourIndex(e.to_string()))
 }
 
 #[derive(Debug, Clone, Copy)]

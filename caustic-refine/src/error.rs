@@ -82,6 +82,16 @@ pub enum RefineError {
         /// Cells along y.
         ny: usize,
     },
+    /// A neighbour count outside 1 ..= min(points − 1, [`crate::MAX_NEIGHBOURS`]).
+    #[error("{k} neighbours per point asked of {len} points: need 1 ≤ k < {len} and k ≤ {max}")]
+    NeighbourCount {
+        /// The count asked for.
+        k: usize,
+        /// Points in the set.
+        len: usize,
+        /// The supported maximum.
+        max: usize,
+    },
     /// A method name that no refiner answers to.
     #[error(
         "unknown refinement method {0:?} (expected farthest-closest, random, inverse-cdf or bidirectional)"

@@ -15,7 +15,8 @@
 //! All four implement one trait, [`Refiner`], and return a [`Refinement`]: a [`Matching`]
 //! (a permutation, or a weighted plan for `bidirectional`) plus a [`RefineInfo`].
 //! [`farthest_closest_brute_force`] is the O(m²) oracle of the fast matching, and [`KdTree`]
-//! the exact nearest-neighbour index underneath.
+//! the exact nearest-neighbour index underneath; [`neighbour_lists`] gives every point's k
+//! nearest others on the same tree (the structure metrics of `caustic-blend` use it).
 //!
 //! **Ties** are part of the definition: distances are squared Euclidean in f64; "closest"
 //! breaks ties to the smallest index of B, "farthest" to the smallest index of I. With that
@@ -61,7 +62,7 @@ pub use bidirectional::Bidirectional;
 pub use error::{MAX_COORDINATE, RefineError, Side};
 pub use fcp::{FcpStats, farthest_closest_brute_force};
 pub use inverse_cdf::{DEFAULT_GRID, InverseCdf};
-pub use kdtree::KdTree;
+pub use kdtree::{KdTree, MAX_NEIGHBOURS, neighbour_lists};
 pub use random::RandomPermutation;
 
 /// A point of the plane.
