@@ -279,4 +279,14 @@ fn bad_metric_inputs_are_typed_errors() {
         Structure::with_k(&src, 0),
         Err(BlendError::BadParameter { name: "k", .. })
     ));
+    assert!(matches!(
+        Structure::with_k(&src, caustic_blend::metrics::MAX_K + 1),
+        Err(BlendError::BadParameter { name: "k", .. })
+    ));
+    assert_eq!(
+        Structure::with_k(&src, caustic_blend::metrics::MAX_K)
+            .unwrap()
+            .k(),
+        caustic_blend::metrics::MAX_K.min(src.len() - 1)
+    );
 }
