@@ -830,12 +830,14 @@ fn lap_step(
 }
 
 /// ε of the Frank–Wolfe LAPs relative to the cost range: (start when warm, end · m). FW
-/// needs a good linear minimizer, not an exact one. Up to m = 400 the end at 10⁻² (total
-/// error 1 % of the range) and a warm start at 3·10⁻³ cost about 30 % less auction time
-/// than (10⁻³, 10⁻⁴) at m = 300, with the same quality on the fixtures and 100 % recovery
-/// (a start at 10⁻³ after a kick, or 10⁻⁴ anywhere, runs into price wars). Above, the
-/// finer LAPs take FW closer to its fixed point, which saves swaps that cost O(m²) each.
-const LAP_EPS_SMALL: (f64, f64) = (3e-3, 1e-2);
+/// needs a good linear minimizer, not an exact one. Up to m = 400 a warm start at 3·10⁻³
+/// (one at 10⁻³ after a kick, or 10⁻⁴ anywhere, runs into price wars) and the end at 10⁻⁴:
+/// on fresh m = 300 pairs (`benches/peers/fgw_quality.py`, two sets of 64 runs) that left
+/// the result above POT FGW's in 8 and 10 runs instead of 12 and 16 with the end at 10⁻²,
+/// for about 10 % more time on the bench instance (and E 0.332085 instead of 0.332092).
+/// Above, the finer warm start takes FW closer to its fixed point, which saves swaps that
+/// cost O(m²) each.
+const LAP_EPS_SMALL: (f64, f64) = (3e-3, 1e-4);
 const LAP_EPS_LARGE: (f64, f64) = (1e-3, 1e-4);
 
 /// How long a Frank–Wolfe run goes on.
