@@ -82,8 +82,8 @@ pub fn neighbour_lists(points: &[Point], k: usize) -> Result<Vec<u32>, RefineErr
     Ok(out)
 }
 
-/// The `K` nearest positions of every position (itself first), flattened, NIL-free: `K` is
-/// at most the number of positions here, or the lists are cut to that.
+/// The `K` nearest positions of every position, itself first, flattened; with fewer than `K`
+/// positions in all, each list holds all of them.
 fn near_positions<const K: usize>(tree: &Tree, xy: &[Point]) -> Vec<u32> {
     let width = K.min(xy.len());
     let mut found: Vec<[u32; K]> = Vec::new();
