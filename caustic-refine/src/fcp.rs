@@ -145,8 +145,7 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
         || Positions::new(from),
         || {
             let bp = Positions::new(to);
-            let bkeys: Vec<u32> = (0..bp.len()).map(|p| bp.indices(p)[0]).collect();
-            let tree = Tree::new(&bp.xy, &bp.code, &bkeys);
+            let tree = Tree::over(&bp);
             (bp, tree)
         },
     );

@@ -39,8 +39,7 @@ pub fn neighbour_lists(points: &[Point], k: usize) -> Result<Vec<u32>, RefineErr
         });
     }
     let pos = Positions::new(points);
-    let keys: Vec<u32> = (0..pos.len()).map(|p| pos.indices(p)[0]).collect();
-    let tree = Tree::new(&pos.xy, &pos.code, &keys);
+    let tree = Tree::over(&pos);
     // A point's k nearest others lie in its own position and the k nearest other positions
     // (each holds at least one point): k + 1 positions by (distance, smallest index), which
     // is the order above. The query size is rounded up to one of a few compiled sizes.
@@ -125,10 +124,10 @@ impl KdTree {
     }
 
     pub(crate) fn new_unchecked(points: &[Point]) -> KdTree {
-        let pos = Positions::new(points);
-        let keys: Vec<u32> = (0..pos.len()).map(|p| pos.indices(p)[0]).collect();
-        let tree = Tree::new(&pos.xy, &pos.code, &keys);
-        let index = keys.iter().map(|&k| k as usize).collect();
+        let tree = Tree::over(&Positions::new(points));
+        let index = (0..tree.len() as u32)
+            .map(|s| tree.key(s) as usize)
+            .collect();
         KdTree {
             tree,
             index,

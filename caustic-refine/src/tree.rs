@@ -232,6 +232,15 @@ impl Tree {
         (k, union(l.1, r.1), l.2.min(r.2))
     }
 
+    /// Build over the distinct `positions` of a set (slot k = position k), each keyed by its
+    /// smallest input index, so that ties resolve to the smallest index of the set.
+    pub fn over(positions: &crate::positions::Positions) -> Tree {
+        let keys: Vec<u32> = (0..positions.len())
+            .map(|p| positions.indices(p)[0])
+            .collect();
+        Tree::new(&positions.xy, &positions.code, &keys)
+    }
+
     /// Number of slots (live or not).
     pub fn len(&self) -> usize {
         self.xs.len()
