@@ -4,14 +4,10 @@
 //!
 //! `cargo run --release -p caustic-benches --example blend_scene [ring|sphere] [photons] [runs]`
 
+use caustic_benches::median;
 use caustic_blend::{BlendEditor, BlendParams, Target};
 use caustic_sppm::{RenderOptions, Renderer, Scene};
 use caustic_target::{Affine2, Canvas, Shape};
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -8,6 +8,7 @@
 //! (FILE defaults to `target/fgw-quality.json`; ROUNDS sets `Greedy::rounds`, default automatic)
 
 use caustic_assign::{Assigner, EnergyParams, Greedy, Norm, PaperGreedy, energy};
+use caustic_benches::median;
 use serde_json::Value;
 
 fn points(v: &Value) -> Vec<[f64; 2]> {
@@ -20,11 +21,6 @@ fn points(v: &Value) -> Vec<[f64; 2]> {
 
 /// Per run: (relative difference to FGW's energy, our milliseconds).
 type Rows = Vec<(f64, f64)>;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// (above FGW, pairs, worst relative difference, median relative difference, median ms).
 fn summary(rows: &[(f64, f64)]) -> String {

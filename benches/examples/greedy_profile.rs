@@ -5,13 +5,8 @@
 //! (one run of one variant suits `valgrind --tool=cachegrind`, with `RAYON_NUM_THREADS=1`)
 
 use caustic_assign::{Assigner, Greedy, PaperGreedy};
-use caustic_benches::{cardioid_caustic, ring_caustic};
+use caustic_benches::{cardioid_caustic, median, ring_caustic};
 use std::time::Instant;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn main() {
     let n: usize = std::env::args().nth(1).map_or(300, |s| s.parse().unwrap());

@@ -92,6 +92,12 @@ pub fn rotated_cardioid(n: usize, seed: u64) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The median of `v` (the upper one for an even count), the figure the examples print.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
 /// Row-major float64 rows (k, `cols`) as a `.npy` file (format 1.0, little-endian), so the
 /// Python peers can load the benches' exact inputs.
 pub fn write_npy(path: &std::path::Path, data: &[f64], cols: usize) -> std::io::Result<()> {
