@@ -1062,6 +1062,13 @@ impl Assigner for Greedy {
             // better one (the bench's n = 300 instance). The LAP of the LAP start goes beside
             // (b), the shorter. Only the better of the two goes on to the swap search (the
             // kicks start from it): a second O(m²) build and descent bought nothing.
+            // Measured and not kept (`fgw_quality` sets 1 and 2, 2026-12-21): for the
+            // Frobenius norm, a second squared run from the barycenter with POT's reweighted
+            // β' = 1 / (1 + (1 − β) / (2β√F₁)), F₁ from the first run, before the
+            // continuation. Runs above FGW's energy fell from 8 / 10 to 3 / 3 of 64, but on
+            // the bench instance that run took 19 LAPs (about 50 ms; E 0.332085 → 0.331681);
+            // capped at 4–8 LAPs it ended above the default there (0.333161). With F₁ taken
+            // from the centrality match instead, 7–9 misses: β' needs F of a good solution.
             let squared = EnergyParams {
                 norm: Norm::Squared,
                 ..params

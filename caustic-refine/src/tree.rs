@@ -288,6 +288,13 @@ impl Tree {
     /// rule out. Every subtree off the path is pruned or searched, so the answer is exact
     /// for any hint; a hint near `q` makes the early candidates good and the climb cheap
     /// (one box test per level instead of a descent that tests both children).
+    ///
+    /// The climb could stop early, where the K-th best ball lies inside the box of a
+    /// subtree split off at a code bit (no other point can lie in that box, since codes
+    /// quantize monotonically). Measured (2026-12-21): climbs per query fell from 15 to 6
+    /// on `noise` and to 12 on the blend inputs, but the extra test made 2.4 % fewer
+    /// instructions on `noise` and 4 % more on the blend inputs, and no time difference
+    /// showed; the levels climbed are in L1 (cachegrind: the same D1 misses).
     pub fn nearest_k_from<const K: usize>(
         &self,
         q: Point,
