@@ -60,6 +60,12 @@ pub struct Path {
     len: f64,
     /// M₁, or `None` for the linear fallback.
     m1: Option<Point>,
+    /// Per piece, what [`velocity`](Self::velocity) divides by the chord: (y − a)/d₁ and
+    /// (g − y)/d₂, and d₁/6, d₂/6 (zero for the linear fallback). Computed once because
+    /// `length` evaluates the velocity dozens of times; the same operations on the same
+    /// values, so the same bits.
+    unit: [Point; 2],
+    sixth: [f64; 2],
 }
 
 impl Path {
@@ -69,11 +75,16 @@ impl Path {
         let (e1, e2) = (sub(y, a), sub(g, y));
         let (d1, d2) = (norm(e1), norm(e2));
         let len = d1 + d2;
-        let m1 = if d1 > COINCIDENT * len && d2 > COINCIDENT * len {
+        let (m1, unit, sixth) = if d1 > COINCIDENT * len && d2 > COINCIDENT * len {
             let k = 3.0 / len;
-            Some([k * (e2[0] / d2 - e1[0] / d1), k * (e2[1] / d2 - e1[1] / d1)])
+            let (u1, u2) = ([e1[0] / d1, e1[1] / d1], [e2[0] / d2, e2[1] / d2]);
+            (
+                Some([k * (u2[0] - u1[0]), k * (u2[1] - u1[1])]),
+                [u1, u2],
+                [d1 / 6.0, d2 / 6.0],
+            )
         } else {
-            None
+            (None, [[0.0; 2]; 2], [0.0; 2])
         };
         Path {
             a,
@@ -83,6 +94,8 @@ impl Path {
             d2,
             len,
             m1,
+            unit,
+            sixth,
         }
     }
 
@@ -141,19 +154,16 @@ impl Path {
             None => lin,
             Some(m) => {
                 let u = t * self.len;
-                // dq/du on the piece of u, times du/dt = L
-                let (e, d, f) = if u <= self.d1 {
+                // dq/du on the piece of u, times du/dt = L: (chord)/d + M₁ (d/6) f(u)
+                let (piece, f) = if u <= self.d1 {
                     let s = u / self.d1;
-                    (sub(self.y, self.a), self.d1, 3.0 * s * s - 1.0)
+                    (0, 3.0 * s * s - 1.0)
                 } else {
                     let o = 1.0 - ((u - self.d1) / self.d2).min(1.0);
-                    (sub(self.g, self.y), self.d2, 1.0 - 3.0 * o * o)
+                    (1, 1.0 - 3.0 * o * o)
                 };
-                let k = d / 6.0 * f;
-                [
-                    self.len * (e[0] / d + m[0] * k),
-                    self.len * (e[1] / d + m[1] * k),
-                ]
+                let (e, k) = (self.unit[piece], self.sixth[piece] * f);
+                [self.len * (e[0] + m[0] * k), self.len * (e[1] + m[1] * k)]
             }
         };
         let v = 1.0 - w;
