@@ -60,10 +60,9 @@ pub struct Path {
     len: f64,
     /// M₁, or `None` for the linear fallback.
     m1: Option<Point>,
-    /// Per piece, what [`velocity`](Self::velocity) divides by the chord: (y − a)/d₁ and
-    /// (g − y)/d₂, and d₁/6, d₂/6 (zero for the linear fallback). Computed once because
-    /// `length` evaluates the velocity dozens of times; the same operations on the same
-    /// values, so the same bits.
+    /// Per piece, the unit chord ((y − a)/d₁, (g − y)/d₂) and d/6 (zeros for the linear
+    /// fallback): [`velocity`](Self::velocity) needs them at every call, and `length` calls
+    /// it dozens of times. The same operations on the same values, so the same bits.
     unit: [Point; 2],
     sixth: [f64; 2],
 }
