@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use image::RgbImage;
+use rayon::prelude::*;
 
 use crate::render::{save_gif, save_png};
 use crate::{
@@ -169,17 +170,35 @@ impl Sequence {
             path: dir.to_path_buf(),
             message: e.to_string(),
         })?;
-        let mut out = Vec::new();
-        for (k, (img, f)) in self.images.iter().zip(&self.frames).enumerate() {
-            let png = dir.join(format!("frame_{k:03}.png"));
-            save_png(img, &png)?;
-            out.push(png);
-            let npy = dir.join(format!("frame_{k:03}.npy"));
-            write_npy(&npy, &f.rows())?;
-            out.push(npy);
-        }
+        let names: Vec<[PathBuf; 2]> = (0..self.frames.len())
+            .map(|k| {
+                [
+                    dir.join(format!("frame_{k:03}.png")),
+                    dir.join(format!("frame_{k:03}.npy")),
+                ]
+            })
+            .collect();
         let gif = dir.join("animation.gif");
-        save_gif(&self.images, self.delay_ms, &gif)?;
+        // Each file is a function of its frame alone: the frames are encoded in parallel, and
+        // the GIF beside them. Every file is attempted; the error reported is the first in the
+        // order they were once written in (frames, then the GIF).
+        let (frames, animation) = rayon::join(
+            || {
+                self.images
+                    .par_iter()
+                    .zip(&self.frames)
+                    .zip(&names)
+                    .map(|((img, f), [png, npy])| {
+                        save_png(img, png)?;
+                        write_npy(npy, &f.rows())
+                    })
+                    .collect::<Vec<Result<(), BlendError>>>()
+            },
+            || save_gif(&self.images, self.delay_ms, &gif),
+        );
+        frames.into_iter().collect::<Result<(), BlendError>>()?;
+        animation?;
+        let mut out: Vec<PathBuf> = names.into_iter().flatten().collect();
         out.push(gif);
         Ok(out)
     }
