@@ -6,8 +6,8 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use caustic_target::linear_to_srgb;
-use image::codecs::gif::{GifEncoder, Repeat};
-use image::{Delay, RgbImage, RgbaImage};
+use image::RgbImage;
+use rayon::prelude::*;
 
 use crate::{BlendError, Frame, Point};
 
@@ -403,17 +403,42 @@ pub fn save_gif(
             expected: "frames of one size",
         });
     }
+    let (w, h) = first.dimensions();
+    let (Ok(w), Ok(h)) = (u16::try_from(w), u16::try_from(h)) else {
+        return Err(BlendError::BadParameter {
+            name: "GIF frame side",
+            value: w.max(h) as f64,
+            expected: "at most 65535 pixels (the GIF format's limit)",
+        });
+    };
+    // Palette quantization (NeuQuant, gif's `speed` 10) is most of the work and a function of
+    // each frame alone: quantize in parallel, then write in order. The frames carry what
+    // image's `GifEncoder::new_with_speed(_, 10)` gave them (delay in 10 ms units, disposal
+    // to background), so the file is the same, byte for byte.
+    let quantized: Vec<gif::Frame<'static>> = frames
+        .par_iter()
+        .map(|f| {
+            let mut rgba: Vec<u8> = f.pixels().flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+            let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, 10);
+            frame.delay = u16::try_from(delay_ms / 10).unwrap_or(u16::MAX);
+            frame.dispose = gif::DisposalMethod::Background;
+            frame
+        })
+        .collect();
     atomic_write(path, |tmp| {
         let file = File::create(tmp).map_err(|e| e.to_string())?;
-        let mut enc = GifEncoder::new_with_speed(BufWriter::new(file), 10);
-        enc.set_repeat(Repeat::Infinite)
+        let mut enc =
+            gif::Encoder::new(BufWriter::new(file), w, h, &[]).map_err(|e| e.to_string())?;
+        enc.set_repeat(gif::Repeat::Infinite)
             .map_err(|e| e.to_string())?;
-        for f in frames {
-            let rgba: RgbaImage = image::DynamicImage::ImageRgb8(f.clone()).to_rgba8();
-            let frame =
-                image::Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(delay_ms, 1));
-            enc.encode_frame(frame).map_err(|e| e.to_string())?;
+        for frame in &quantized {
+            enc.write_frame(frame).map_err(|e| e.to_string())?;
         }
+        // the trailer, then the buffer's flush, with their errors (dropping would hide them)
+        enc.into_inner()
+            .map_err(|e| e.to_string())?
+            .into_inner()
+            .map_err(|e| e.to_string())?;
         Ok(())
     })
 }

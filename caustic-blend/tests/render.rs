@@ -120,6 +120,16 @@ fn bad_render_inputs_are_typed_errors() {
         save_gif(&[], 100, "/tmp/x.gif"),
         Err(BlendError::Empty(_))
     ));
+    // wider than GIF's 16-bit sides: an error, and no file
+    let wide = std::env::temp_dir().join(format!("caustic-wide-{}.gif", std::process::id()));
+    assert!(matches!(
+        save_gif(&[image::RgbImage::new(65_536, 1)], 100, &wide),
+        Err(BlendError::BadParameter {
+            name: "GIF frame side",
+            ..
+        })
+    ));
+    assert!(!wide.exists());
     let img = image::RgbImage::new(4, 4);
     let err = save_png(&img, "/nonexistent-dir/a.png").unwrap_err();
     assert!(matches!(err, BlendError::Write { .. }));
@@ -192,4 +202,40 @@ fn a_sequence_writes_frames_npy_and_a_gif() {
         Animator::new(splat).run(&blend, &src, &[0.5, 1.5]),
         Err(BlendError::BadTime(_))
     ));
+}
+
+/// `save_gif` quantizes frames in parallel with `gif` directly; the file must be the one that
+/// image's own encoder writes with the same settings (speed 10, looping, the frame delay).
+#[test]
+fn the_gif_is_the_one_images_encoder_writes() {
+    use image::codecs::gif::{GifEncoder, Repeat};
+    let frames: Vec<image::RgbImage> = (0..5u32)
+        .map(|k| {
+            image::RgbImage::from_fn(37, 23, |x, y| {
+                image::Rgb([
+                    ((x * 7 + k * 40) % 256) as u8,
+                    ((y * 11 + x * k) % 256) as u8,
+                    ((x * y + 3 * k) % 256) as u8,
+                ])
+            })
+        })
+        .collect();
+    let dir = std::env::temp_dir().join(format!("caustic-blend-gif-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ours.gif");
+    save_gif(&frames, 130, &path).unwrap();
+    let ours = std::fs::read(&path).unwrap();
+    let mut theirs = Vec::new();
+    {
+        let mut enc = GifEncoder::new_with_speed(&mut theirs, 10);
+        enc.set_repeat(Repeat::Infinite).unwrap();
+        for f in &frames {
+            let rgba = image::DynamicImage::ImageRgb8(f.clone()).to_rgba8();
+            let delay = image::Delay::from_numer_denom_ms(130, 1);
+            enc.encode_frame(image::Frame::from_parts(rgba, 0, 0, delay))
+                .unwrap();
+        }
+    }
+    assert_eq!(ours, theirs);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
