@@ -12,6 +12,7 @@ use caustic_sppm::{
 use caustic_target::{Canvas, Shape};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 use serde_json::json;
 
 use crate::cmd::blend::{parse_size, real, whole};
@@ -235,21 +236,38 @@ fn run_job(job: Job) -> CliResult<()> {
         e => CliError::file(&job.out, e.to_string()),
     };
     let tonemap = Tonemap::new(job.exposure);
-    for (k, img) in rendered.frames.iter().enumerate() {
-        img.write_exr(staging.path().join(format!("frame_{k:03}.exr")))
-            .map_err(failed)?;
-        img.write_png(staging.path().join(format!("frame_{k:03}.png")), &tonemap)
-            .map_err(failed)?;
+    // Each file is a function of its frame alone: the frames' EXR and PNG files are encoded
+    // in parallel, beside the GIF; the error reported is the first in frame order, then the
+    // GIF's.
+    let (written, animation) = rayon::join(
+        || {
+            rendered
+                .frames
+                .par_iter()
+                .enumerate()
+                .map(|(k, img)| {
+                    img.write_exr(staging.path().join(format!("frame_{k:03}.exr")))?;
+                    img.write_png(staging.path().join(format!("frame_{k:03}.png")), &tonemap)
+                })
+                .collect::<Vec<Result<(), SppmError>>>()
+        },
+        || {
+            if rendered.frames.len() > 1 {
+                write_gif(
+                    &rendered.frames,
+                    staging.path().join("animation.gif"),
+                    &tonemap,
+                    120,
+                )
+            } else {
+                Ok(())
+            }
+        },
+    );
+    for r in written {
+        r.map_err(failed)?;
     }
-    if rendered.frames.len() > 1 {
-        write_gif(
-            &rendered.frames,
-            staging.path().join("animation.gif"),
-            &tonemap,
-            120,
-        )
-        .map_err(failed)?;
-    }
+    animation.map_err(failed)?;
     staging.commit(&["exr", "png"])?;
     if let Some(e) = &blend_editor {
         let used = e.assignments().len();
