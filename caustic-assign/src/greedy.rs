@@ -11,6 +11,9 @@
 //!    from the auction's prices, so few augmentations). The gradient G = `D_A · D_B[σ, :]` is
 //!    one matrix product, or an O(m²d) update when d entries of σ changed; it is carried from
 //!    one stage to the next (it does not depend on the norm) instead of being recomputed.
+//!    Frank–Wolfe's products run in single precision (its LAPs are only ε-optimal, with ε far
+//!    above f32 rounding); the swap search gets an exact G, by an f64 product or an f64
+//!    update of the incumbent's.
 //! 2. **Starts.** The centrality match (the first FW step from the barycenter J/m when
 //!    displacement is ignored: the gradient is rank one, so it matches points by the rank of
 //!    their total distance to the rest of their set); for m ≤ 128 also the barycenter step with
@@ -176,21 +179,78 @@ impl Greedy {
     }
 }
 
-/// out ← A · B for row-major m×m matrices (deterministic, see [`block_matmul`]).
-fn matmul(out: &mut [f64], a: &[f64], b: &[f64], m: usize) {
-    block_matmul(out, a, b, m, m, faer::Accum::Replace);
+/// The precision of a gradient product. Frank–Wolfe only ranks LAP costs, which its auction
+/// solves to within ε ≈ 3·10⁻⁷ of their range (m = 300), far above single precision's
+/// rounding; the swap search needs exact deltas. A single-precision product of m = 300 ran
+/// in a third of the time of the double one here (0.69 against 2.1 ms: half the bytes, twice
+/// the lanes, and the 360 KB operand fits this machine's 512 KB L2).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Precision {
+    /// f64 throughout, as the swap search's deltas need.
+    Exact,
+    /// Operands and accumulation in f32, stored as f64 (Frank–Wolfe's linearizations).
+    Single,
 }
 
-/// out += A · B for row-major A (m×d) and B (d×m), out m×m.
-fn matmul_add(out: &mut [f64], a: &[f64], b: &[f64], m: usize, d: usize) {
-    if d > 0 {
-        block_matmul(out, a, b, m, d, faer::Accum::Add);
+/// A matrix product's element type (see [`block_matmul`]).
+trait Scalar: faer::traits::ComplexField + Copy + Send + Sync + std::ops::Sub<Output = Self> {
+    /// out (rows×m, f64) ← or += A · B, computed in `Self`, sequentially.
+    fn product(
+        out: &mut [f64],
+        a: faer::MatRef<'_, Self>,
+        b: faer::MatRef<'_, Self>,
+        acc: faer::Accum,
+    );
+}
+
+impl Scalar for f64 {
+    fn product(
+        out: &mut [f64],
+        a: faer::MatRef<'_, f64>,
+        b: faer::MatRef<'_, f64>,
+        acc: faer::Accum,
+    ) {
+        let dst = faer::MatMut::from_row_major_slice_mut(out, a.nrows(), b.ncols());
+        faer::linalg::matmul::matmul(dst, acc, a, b, 1.0, faer::Par::Seq);
+    }
+}
+
+impl Scalar for f32 {
+    fn product(
+        out: &mut [f64],
+        a: faer::MatRef<'_, f32>,
+        b: faer::MatRef<'_, f32>,
+        acc: faer::Accum,
+    ) {
+        let mut tmp = vec![0.0f32; out.len()];
+        let dst = faer::MatMut::from_row_major_slice_mut(&mut tmp, a.nrows(), b.ncols());
+        faer::linalg::matmul::matmul(dst, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
+        match acc {
+            faer::Accum::Replace => out.iter_mut().zip(&tmp).for_each(|(o, &x)| *o = x.into()),
+            faer::Accum::Add => out
+                .iter_mut()
+                .zip(&tmp)
+                .for_each(|(o, &x)| *o += f64::from(x)),
+        }
     }
 }
 
 /// out (m×m) ← or += A (m×d) · B (d×m), row-major, in fixed row blocks of `ROW_BLOCK`, each
 /// a sequential faer product: the result does not depend on the number of threads.
-fn block_matmul(out: &mut [f64], a: &[f64], b: &[f64], m: usize, d: usize, acc: faer::Accum) {
+fn block_matmul<T: Scalar>(
+    out: &mut [f64],
+    a: &[T],
+    b: &[T],
+    m: usize,
+    d: usize,
+    acc: faer::Accum,
+) {
+    if d == 0 {
+        if matches!(acc, faer::Accum::Replace) {
+            out.fill(0.0);
+        }
+        return;
+    }
     let bref = faer::MatRef::from_row_major_slice(b, d, m);
     out.par_chunks_mut(ROW_BLOCK * m)
         .enumerate()
@@ -198,9 +258,41 @@ fn block_matmul(out: &mut [f64], a: &[f64], b: &[f64], m: usize, d: usize, acc: 
             let rows = chunk.len() / m;
             let r0 = blk * ROW_BLOCK;
             let aref = faer::MatRef::from_row_major_slice(&a[r0 * d..(r0 + rows) * d], rows, d);
-            let dst = faer::MatMut::from_row_major_slice_mut(chunk, rows, m);
-            faer::linalg::matmul::matmul(dst, acc, aref, bref, 1.0, faer::Par::Seq);
+            T::product(chunk, aref, bref, acc);
         });
+}
+
+/// (Q, the rows σ of D_B) or, given `old`, (D_A's columns `changed`, the rows
+/// D_B[new_k] − D_B[old_k] of `changed`): the operands of a gradient or of its update.
+fn gradient_operands<T: Scalar>(
+    da: &[T],
+    db: &[T],
+    m: usize,
+    new: &[usize],
+    old: Option<(&[usize], &[usize])>,
+    a: &mut Vec<T>,
+    b: &mut Vec<T>,
+) {
+    match old {
+        None => {
+            for &pk in new {
+                b.extend_from_slice(&db[pk * m..(pk + 1) * m]);
+            }
+        }
+        Some((old, changed)) => {
+            for &k in changed {
+                let (nrow, orow) = (
+                    &db[new[k] * m..(new[k] + 1) * m],
+                    &db[old[k] * m..(old[k] + 1) * m],
+                );
+                b.extend(nrow.iter().zip(orow).map(|(&x, &y)| x - y));
+            }
+            for u in 0..m {
+                let row = &da[u * m..(u + 1) * m];
+                a.extend(changed.iter().map(|&k| row[k]));
+            }
+        }
+    }
 }
 
 /// m×m buffers recycled within one assignment: a fresh one costs its page faults, about as
@@ -339,6 +431,9 @@ impl Drop for Buf<'_> {
 struct Problem<'a> {
     da: &'a [f64],
     db: &'a [f64],
+    /// D_A and D_B rounded to f32, the operands of [`Precision::Single`] products.
+    da32: &'a [f32],
+    db32: &'a [f32],
     c: &'a [f64],
     /// Cᵀ, so that column reads of C are row scans
     ct: &'a [f64],
@@ -375,45 +470,52 @@ impl<'a> Problem<'a> {
     }
 
     /// G = D_A · Q with Q_kj = D_B[σ_k][j]: G_uj is ∂(½ tr D_A X D_B Xᵀ)/∂X_uj at X = σ.
-    fn gradient(&self, perm: &[usize]) -> Buf<'a> {
-        let (db, m) = (self.db, self.m);
-        let mut q = self.pool.take(0);
-        for &pk in perm {
-            q.v.extend_from_slice(&db[pk * m..(pk + 1) * m]);
-        }
+    fn gradient(&self, perm: &[usize], prec: Precision) -> Buf<'a> {
+        let m = self.m;
         let mut g = self.pool.take_overwritten(m * m);
-        matmul(&mut g, self.da, &q, m);
+        match prec {
+            Precision::Exact => {
+                let mut q = self.pool.take(0);
+                gradient_operands(self.da, self.db, m, perm, None, &mut Vec::new(), &mut q.v);
+                block_matmul(&mut g, self.da, &q, m, m, faer::Accum::Replace);
+            }
+            Precision::Single => {
+                let mut q = Vec::with_capacity(m * m);
+                gradient_operands(self.da32, self.db32, m, perm, None, &mut Vec::new(), &mut q);
+                block_matmul(&mut g, self.da32, &q, m, m, faer::Accum::Replace);
+            }
+        }
         g
     }
 
     /// G of `old` made the G of `new`: an O(m²d) update when d entries differ, a full product
-    /// when that is cheaper.
-    fn update_gradient(&self, g: &mut Buf<'a>, old: &[usize], new: &[usize]) {
-        let (da, db, m) = (self.da, self.db, self.m);
+    /// when that is cheaper. G is as exact as the product of `prec` (an exact G updated in
+    /// single precision is a single-precision one).
+    fn update_gradient(&self, g: &mut Buf<'a>, old: &[usize], new: &[usize], prec: Precision) {
+        let m = self.m;
         let changed: Vec<usize> = (0..m).filter(|&k| new[k] != old[k]).collect();
         let d = changed.len();
         if d == 0 {
             return;
         }
         if d * GRADIENT_UPDATE_MAX_DEN > m * GRADIENT_UPDATE_MAX_NUM {
-            *g = self.gradient(new);
+            *g = self.gradient(new, prec);
             return;
         }
         // G += D_A[:, changed] · (D_B[σ'_changed] − D_B[σ_changed]): an m×d by d×m product
-        let mut delta = self.pool.take(0);
-        for &k in &changed {
-            let (nrow, orow) = (
-                &db[new[k] * m..(new[k] + 1) * m],
-                &db[old[k] * m..(old[k] + 1) * m],
-            );
-            delta.v.extend(nrow.iter().zip(orow).map(|(x, y)| x - y));
+        let old = Some((old, &changed[..]));
+        match prec {
+            Precision::Exact => {
+                let (mut cols, mut delta) = (self.pool.take(0), self.pool.take(0));
+                gradient_operands(self.da, self.db, m, new, old, &mut cols.v, &mut delta.v);
+                block_matmul(g, &cols, &delta, m, d, faer::Accum::Add);
+            }
+            Precision::Single => {
+                let (mut cols, mut delta) = (Vec::with_capacity(m * d), Vec::with_capacity(m * d));
+                gradient_operands(self.da32, self.db32, m, new, old, &mut cols, &mut delta);
+                block_matmul(g, &cols, &delta, m, d, faer::Accum::Add);
+            }
         }
-        let mut cols = self.pool.take(0);
-        for u in 0..m {
-            let row = &da[u * m..(u + 1) * m];
-            cols.v.extend(changed.iter().map(|&k| row[k]));
-        }
-        matmul_add(g, &cols, &delta, m, d);
     }
 }
 
@@ -423,8 +525,8 @@ const GRADIENT_UPDATE_MAX_NUM: usize = 3;
 const GRADIENT_UPDATE_MAX_DEN: usize = 4;
 
 /// The swap-search state: σ, P = D_B(σ), and the upper triangles (packed row by row, see
-/// [`tri`]) of the swap-delta matrices of F and L; also the gradient G of the permutation
-/// the search started from, which the kicks update instead of recomputing.
+/// [`tri`]) of the swap-delta matrices of F and L; also the exact gradient G of the
+/// permutation the search started from, which the kicks update instead of recomputing.
 #[derive(Clone)]
 struct Search<'a> {
     m: usize,
@@ -446,7 +548,7 @@ impl<'a> Search<'a> {
     /// The state at σ, from G = D_A · D_B[σ, :] (computed when not given), O(m²) given G.
     fn new(pb: Problem<'a>, perm: Vec<usize>, g: Option<Buf<'a>>, params: EnergyParams) -> Self {
         let m = perm.len();
-        let g = g.unwrap_or_else(|| pb.gradient(&perm));
+        let g = g.unwrap_or_else(|| pb.gradient(&perm, Precision::Exact));
         let mut s = Search {
             m,
             params,
@@ -466,10 +568,10 @@ impl<'a> Search<'a> {
         s
     }
 
-    /// The gradient G at another permutation, from the stored one.
-    fn gradient_at(&self, perm: &[usize]) -> Buf<'a> {
+    /// The gradient G at another permutation, from the stored (exact) one.
+    fn gradient_at(&self, perm: &[usize], prec: Precision) -> Buf<'a> {
         let mut g = self.pb.pool.copy(&self.g);
-        self.pb.update_gradient(&mut g, &self.g_perm, perm);
+        self.pb.update_gradient(&mut g, &self.g_perm, perm, prec);
         g
     }
 
@@ -851,8 +953,9 @@ struct FwLimits {
     confirm: bool,
 }
 
-/// A permutation with what a later stage reuses: its gradient G = D_A · D_B[σ, :], the
-/// column prices of the last LAP solved near it, its energy and the LAPs spent on it.
+/// A permutation with what a later stage reuses: its gradient G = D_A · D_B[σ, :] in single
+/// precision, the column prices of the last LAP solved near it, its energy and the LAPs
+/// spent on it.
 struct Relaxed<'a> {
     perm: Vec<usize>,
     g: Buf<'a>,
@@ -876,7 +979,7 @@ fn frank_wolfe<'a>(
     let base = (1.0 - params.beta) / m as f64;
     let (mut f, l) = pb.terms(&perm);
     let mut r = Relaxed {
-        g: g.unwrap_or_else(|| pb.gradient(&perm)),
+        g: g.unwrap_or_else(|| pb.gradient(&perm, Precision::Single)),
         perm,
         prices,
         e: params.combine(f, l, m),
@@ -937,7 +1040,7 @@ fn frank_wolfe<'a>(
         } else {
             r.prices = p;
         }
-        pb.update_gradient(&mut r.g, &r.perm, &next);
+        pb.update_gradient(&mut r.g, &r.perm, &next, Precision::Single);
         let gain = (e - en) / e.abs().max(f64::MIN_POSITIVE);
         r.perm = next;
         r.e = en;
@@ -950,8 +1053,18 @@ fn frank_wolfe<'a>(
 }
 
 /// The swap search from a Frank–Wolfe result: (state at the local minimum, LAPs + swaps).
-fn swap_search<'a>(pb: Problem<'a>, params: EnergyParams, r: Relaxed<'a>) -> (Search<'a>, usize) {
-    let mut s = Search::new(pb, r.perm, Some(r.g), params);
+/// Its exact G comes from `near`'s when given (an update), else from a full product.
+fn swap_search<'a>(
+    pb: Problem<'a>,
+    params: EnergyParams,
+    r: Relaxed<'a>,
+    near: Option<&Search<'a>>,
+) -> (Search<'a>, usize) {
+    let g = match near {
+        Some(n) => n.gradient_at(&r.perm, Precision::Exact),
+        None => pb.gradient(&r.perm, Precision::Exact),
+    };
+    let mut s = Search::new(pb, r.perm, Some(g), params);
     s.prices = r.prices;
     let sw = s.descend();
     (s, r.laps + sw)
@@ -992,11 +1105,18 @@ impl Assigner for Greedy {
         let mut db = pool.take_overwritten(m * m);
         let mut c = pool.take_overwritten(m * m);
         let mut ct = pool.take_overwritten(m * m);
-        rayon::join(
+        let single = |d: &[f64]| d.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+        let ((da32, db32), ()) = rayon::join(
             || {
                 rayon::join(
-                    || distance_matrix_into(source, &mut da),
-                    || distance_matrix_into(target, &mut db),
+                    || {
+                        distance_matrix_into(source, &mut da);
+                        single(&da)
+                    },
+                    || {
+                        distance_matrix_into(target, &mut db);
+                        single(&db)
+                    },
                 )
             },
             || {
@@ -1007,6 +1127,8 @@ impl Assigner for Greedy {
         let pb = Problem {
             da: &da,
             db: &db,
+            da32: &da32,
+            db32: &db32,
             c: &c,
             ct: &ct,
             m,
@@ -1023,7 +1145,7 @@ impl Assigner for Greedy {
         let relax = |perm: Vec<usize>, g, prices, cap: usize| {
             frank_wolfe(pb, perm, g, prices, params, limits(cap))
         };
-        let search = |r| swap_search(pb, params, r);
+        let search = |r| swap_search(pb, params, r, None);
         // Frank–Wolfe from σ, then the swap search.
         let run = |perm: Vec<usize>, g, cap: usize| search(relax(perm, g, None, cap));
         let lap_candidate = || -> Result<Option<(Vec<usize>, f64)>, AssignError> {
@@ -1176,8 +1298,9 @@ impl Assigner for Greedy {
             let trials: Vec<(Search<'_>, usize)> = kicks
                 .into_par_iter()
                 .map(|(perm, _group)| {
-                    let g = best.gradient_at(&perm);
-                    search(relax(perm, Some(g), best.prices.clone(), KICK_FW_STEPS))
+                    let g = best.gradient_at(&perm, Precision::Single);
+                    let r = relax(perm, Some(g), best.prices.clone(), KICK_FW_STEPS);
+                    swap_search(pb, params, r, Some(&best))
                 })
                 .collect();
             for (trial, steps) in trials {
@@ -1213,9 +1336,20 @@ mod tests {
         ct: &'a [f64],
         pool: &'a Pool,
     ) -> Problem<'a> {
+        // leaked: a test's few matrices, kept for the `Problem`'s lifetime
+        let single = |d: &[f64]| -> &'a [f32] {
+            Box::leak(
+                d.iter()
+                    .map(|&x| x as f32)
+                    .collect::<Vec<f32>>()
+                    .into_boxed_slice(),
+            )
+        };
         Problem {
             da,
             db,
+            da32: single(da),
+            db32: single(db),
             c,
             ct,
             m: ct.len().isqrt(),
@@ -1255,6 +1389,65 @@ mod tests {
         }
         let spare = SPARE.lock().unwrap();
         assert!(spare.iter().map(Vec::capacity).sum::<usize>() <= SPARE_MAX);
+    }
+
+    #[test]
+    fn gradients_of_both_precisions_match_a_direct_sum() {
+        // G_uj = Σ_k DA_uk DB_{σ_k j}, summed directly: the oracle of the blocked products
+        // and of their O(m²d) updates (few and many changes, the latter a full product).
+        let m = 70;
+        let (a, b) = (pts(m, 11), pts(m, 12));
+        let (da, db, c) = (
+            distance_matrix(&a),
+            distance_matrix(&b),
+            cross_distance(&a, &b),
+        );
+        let ct = transposed(&c);
+        let pool = Pool::new(m * m);
+        let pb = problem(&da, &db, &c, &ct, &pool);
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let shuffled = |rng: &mut ChaCha8Rng, mut p: Vec<usize>, swaps: usize| {
+            for _ in 0..swaps {
+                let (u, v) = (rng.random_range(0..m), rng.random_range(0..m));
+                p.swap(u, v);
+            }
+            p
+        };
+        let direct = |perm: &[usize]| -> Vec<f64> {
+            let mut g = vec![0.0; m * m];
+            for u in 0..m {
+                for (k, &pk) in perm.iter().enumerate() {
+                    for j in 0..m {
+                        g[u * m + j] += da[u * m + k] * db[pk * m + j];
+                    }
+                }
+            }
+            g
+        };
+        let worst = |g: &[f64], want: &[f64]| {
+            let scale = want.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+            g.iter()
+                .zip(want)
+                .fold(0.0f64, |w, (x, y)| w.max((x - y).abs()))
+                / scale
+        };
+        for (prec, tol) in [(Precision::Exact, 1e-13), (Precision::Single, 1e-5)] {
+            let old = shuffled(&mut rng, (0..m).collect(), 200);
+            let g = pb.gradient(&old, prec);
+            assert!(worst(&g, &direct(&old)) < tol, "{prec:?} product");
+            for swaps in [1, 5, 40] {
+                let new = shuffled(&mut rng, old.clone(), swaps);
+                let mut h = pool.copy(&g);
+                pb.update_gradient(&mut h, &old, &new, prec);
+                assert!(
+                    worst(&h, &direct(&new)) < tol,
+                    "{prec:?} update, {swaps} swaps"
+                );
+            }
+        }
+        // single precision is what it says: not exact
+        let g = pb.gradient(&(0..m).collect::<Vec<_>>(), Precision::Single);
+        assert!(worst(&g, &direct(&(0..m).collect::<Vec<_>>())) > 1e-12);
     }
 
     #[test]
