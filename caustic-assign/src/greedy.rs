@@ -194,12 +194,13 @@ enum Precision {
 
 /// A matrix product's element type (see [`block_matmul`]).
 trait Scalar: faer::traits::ComplexField + Copy + Send + Sync + std::ops::Sub<Output = Self> {
-    /// out (rows×m, f64) ← or += A · B, computed in `Self`, sequentially.
+    /// out (rows×m, f64) ← or += `scale` · A · B, A · B computed in `Self`, sequentially.
     fn product(
         out: &mut [f64],
         a: faer::MatRef<'_, Self>,
         b: faer::MatRef<'_, Self>,
         acc: faer::Accum,
+        scale: f64,
     );
 }
 
@@ -209,9 +210,10 @@ impl Scalar for f64 {
         a: faer::MatRef<'_, f64>,
         b: faer::MatRef<'_, f64>,
         acc: faer::Accum,
+        scale: f64,
     ) {
         let dst = faer::MatMut::from_row_major_slice_mut(out, a.nrows(), b.ncols());
-        faer::linalg::matmul::matmul(dst, acc, a, b, 1.0, faer::Par::Seq);
+        faer::linalg::matmul::matmul(dst, acc, a, b, scale, faer::Par::Seq);
     }
 }
 
@@ -221,26 +223,27 @@ impl Scalar for f32 {
         a: faer::MatRef<'_, f32>,
         b: faer::MatRef<'_, f32>,
         acc: faer::Accum,
+        scale: f64,
     ) {
         let mut tmp = vec![0.0f32; out.len()];
         let dst = faer::MatMut::from_row_major_slice_mut(&mut tmp, a.nrows(), b.ncols());
         faer::linalg::matmul::matmul(dst, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
         match acc {
-            faer::Accum::Replace => out.iter_mut().zip(&tmp).for_each(|(o, &x)| *o = x.into()),
-            faer::Accum::Add => out
-                .iter_mut()
-                .zip(&tmp)
-                .for_each(|(o, &x)| *o += f64::from(x)),
+            faer::Accum::Replace => (out.iter_mut().zip(&tmp)).for_each(|(o, &x)| {
+                *o = scale * f64::from(x);
+            }),
+            faer::Accum::Add => (out.iter_mut().zip(&tmp)).for_each(|(o, &x)| {
+                *o += scale * f64::from(x);
+            }),
         }
     }
 }
 
-/// out (m×m) ← or += A (m×d) · B (d×m), row-major, in fixed row blocks of `ROW_BLOCK`, each
+/// out (m×m) ← or += `scale` · A (m×d) · B (d×m), row-major, in fixed row blocks of `ROW_BLOCK`, each
 /// a sequential faer product: the result does not depend on the number of threads.
 fn block_matmul<T: Scalar>(
     out: &mut [f64],
-    a: &[T],
-    b: &[T],
+    (a, b, scale): (&[T], &[T], f64),
     m: usize,
     d: usize,
     acc: faer::Accum,
@@ -258,8 +261,21 @@ fn block_matmul<T: Scalar>(
             let rows = chunk.len() / m;
             let r0 = blk * ROW_BLOCK;
             let aref = faer::MatRef::from_row_major_slice(&a[r0 * d..(r0 + rows) * d], rows, d);
-            T::product(chunk, aref, bref, acc);
+            T::product(chunk, aref, bref, acc, scale);
         });
+}
+
+/// `d / s` in f32 and s, a power of two at or above the largest |d| (1 when all are 0):
+/// the operand of [`Precision::Single`] products, within f32's range whatever the scale
+/// of the coordinates.
+fn single(d: &[f64]) -> (Vec<f32>, f64) {
+    let big = d.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let s = if big > 0.0 && big.is_finite() {
+        2f64.powi(big.log2().ceil() as i32)
+    } else {
+        1.0
+    };
+    (d.iter().map(|&x| (x / s) as f32).collect(), s)
 }
 
 /// (Q, the rows σ of D_B) or, given `old`, (D_A's columns `changed`, the rows
@@ -431,9 +447,12 @@ impl Drop for Buf<'_> {
 struct Problem<'a> {
     da: &'a [f64],
     db: &'a [f64],
-    /// D_A and D_B rounded to f32, the operands of [`Precision::Single`] products.
+    /// D_A / s_A and D_B / s_B rounded to f32, the operands of [`Precision::Single`]
+    /// products, and s_A · s_B; the scales are powers of two near the largest distances,
+    /// so the products neither overflow nor underflow f32 at any coordinate scale.
     da32: &'a [f32],
     db32: &'a [f32],
+    scale32: f64,
     c: &'a [f64],
     /// Cᵀ, so that column reads of C are row scans
     ct: &'a [f64],
@@ -477,12 +496,13 @@ impl<'a> Problem<'a> {
             Precision::Exact => {
                 let mut q = self.pool.take(0);
                 gradient_operands(self.da, self.db, m, perm, None, &mut Vec::new(), &mut q.v);
-                block_matmul(&mut g, self.da, &q, m, m, faer::Accum::Replace);
+                block_matmul(&mut g, (self.da, &q, 1.0), m, m, faer::Accum::Replace);
             }
             Precision::Single => {
                 let mut q = Vec::with_capacity(m * m);
                 gradient_operands(self.da32, self.db32, m, perm, None, &mut Vec::new(), &mut q);
-                block_matmul(&mut g, self.da32, &q, m, m, faer::Accum::Replace);
+                let s = self.scale32;
+                block_matmul(&mut g, (self.da32, &q, s), m, m, faer::Accum::Replace);
             }
         }
         g
@@ -508,12 +528,12 @@ impl<'a> Problem<'a> {
             Precision::Exact => {
                 let (mut cols, mut delta) = (self.pool.take(0), self.pool.take(0));
                 gradient_operands(self.da, self.db, m, new, old, &mut cols.v, &mut delta.v);
-                block_matmul(g, &cols, &delta, m, d, faer::Accum::Add);
+                block_matmul(g, (&cols, &delta, 1.0), m, d, faer::Accum::Add);
             }
             Precision::Single => {
                 let (mut cols, mut delta) = (Vec::with_capacity(m * d), Vec::with_capacity(m * d));
                 gradient_operands(self.da32, self.db32, m, new, old, &mut cols, &mut delta);
-                block_matmul(g, &cols, &delta, m, d, faer::Accum::Add);
+                block_matmul(g, (&cols, &delta, self.scale32), m, d, faer::Accum::Add);
             }
         }
     }
@@ -1105,7 +1125,6 @@ impl Assigner for Greedy {
         let mut db = pool.take_overwritten(m * m);
         let mut c = pool.take_overwritten(m * m);
         let mut ct = pool.take_overwritten(m * m);
-        let single = |d: &[f64]| d.iter().map(|&x| x as f32).collect::<Vec<f32>>();
         let ((da32, db32), ()) = rayon::join(
             || {
                 rayon::join(
@@ -1127,8 +1146,9 @@ impl Assigner for Greedy {
         let pb = Problem {
             da: &da,
             db: &db,
-            da32: &da32,
-            db32: &db32,
+            da32: &da32.0,
+            db32: &db32.0,
+            scale32: da32.1 * db32.1,
             c: &c,
             ct: &ct,
             m,
@@ -1337,19 +1357,14 @@ mod tests {
         pool: &'a Pool,
     ) -> Problem<'a> {
         // leaked: a test's few matrices, kept for the `Problem`'s lifetime
-        let single = |d: &[f64]| -> &'a [f32] {
-            Box::leak(
-                d.iter()
-                    .map(|&x| x as f32)
-                    .collect::<Vec<f32>>()
-                    .into_boxed_slice(),
-            )
-        };
+        let (da32, sa) = single(da);
+        let (db32, sb) = single(db);
         Problem {
             da,
             db,
-            da32: single(da),
-            db32: single(db),
+            da32: Box::leak(da32.into_boxed_slice()),
+            db32: Box::leak(db32.into_boxed_slice()),
+            scale32: sa * sb,
             c,
             ct,
             m: ct.len().isqrt(),

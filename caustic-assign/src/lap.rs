@@ -440,14 +440,139 @@ impl Assigner for Lap {
     }
 }
 
-/// The cheapest column of `row[j] + price[j]`, its value and the second-cheapest value
-/// (ties to the lowest column). A plain scan: it measured faster than an eight-lane
-/// branch-free version and than the same under runtime SIMD dispatch.
-#[inline(always)]
+/// A scalar a bid's row scan runs on: f64, or f32 for the auction phases whose ε dwarfs
+/// its rounding (see [`auction_inline`]). The lane operations of pulp, by element type.
+trait Lane<S: Simd>: Copy + PartialOrd + std::ops::Add<Output = Self> + Into<f64> {
+    type V: Copy;
+    type M: Copy;
+    const LANES: usize;
+    const INF: Self;
+    fn of_index(k: usize) -> Self;
+    fn split(x: &[Self]) -> (&[Self::V], &[Self]);
+    fn splat(simd: S, x: Self) -> Self::V;
+    fn load(simd: S, x: &[Self]) -> Self::V;
+    fn store(simd: S, x: &mut [Self], v: Self::V);
+    fn v_add(simd: S, a: Self::V, b: Self::V) -> Self::V;
+    fn v_min(simd: S, a: Self::V, b: Self::V) -> Self::V;
+    fn v_max(simd: S, a: Self::V, b: Self::V) -> Self::V;
+    fn v_lt(simd: S, a: Self::V, b: Self::V) -> Self::M;
+    fn v_eq(simd: S, a: Self::V, b: Self::V) -> Self::M;
+    fn v_or(simd: S, a: Self::M, b: Self::M) -> Self::M;
+    fn v_and(simd: S, a: Self::M, b: Self::M) -> Self::M;
+    fn v_select(simd: S, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+}
+
+macro_rules! lane {
+    ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $splat:ident, $load:ident,
+     $store:ident, $add:ident, $min:ident, $max:ident, $lt:ident, $eq:ident, $or:ident,
+     $and:ident, $select:ident) => {
+        impl<S: Simd> Lane<S> for $t {
+            type V = S::$v;
+            type M = S::$m;
+            const LANES: usize = S::$lanes;
+            const INF: Self = <$t>::INFINITY;
+            #[inline(always)]
+            fn of_index(k: usize) -> Self {
+                k as $t
+            }
+            #[inline(always)]
+            fn split(x: &[Self]) -> (&[Self::V], &[Self]) {
+                S::$split(x)
+            }
+            #[inline(always)]
+            fn splat(simd: S, x: Self) -> Self::V {
+                simd.$splat(x)
+            }
+            #[inline(always)]
+            fn load(simd: S, x: &[Self]) -> Self::V {
+                simd.$load(x)
+            }
+            #[inline(always)]
+            fn store(simd: S, x: &mut [Self], v: Self::V) {
+                simd.$store(x, v)
+            }
+            #[inline(always)]
+            fn v_add(simd: S, a: Self::V, b: Self::V) -> Self::V {
+                simd.$add(a, b)
+            }
+            #[inline(always)]
+            fn v_min(simd: S, a: Self::V, b: Self::V) -> Self::V {
+                simd.$min(a, b)
+            }
+            #[inline(always)]
+            fn v_max(simd: S, a: Self::V, b: Self::V) -> Self::V {
+                simd.$max(a, b)
+            }
+            #[inline(always)]
+            fn v_lt(simd: S, a: Self::V, b: Self::V) -> Self::M {
+                simd.$lt(a, b)
+            }
+            #[inline(always)]
+            fn v_eq(simd: S, a: Self::V, b: Self::V) -> Self::M {
+                simd.$eq(a, b)
+            }
+            #[inline(always)]
+            fn v_or(simd: S, a: Self::M, b: Self::M) -> Self::M {
+                simd.$or(a, b)
+            }
+            #[inline(always)]
+            fn v_and(simd: S, a: Self::M, b: Self::M) -> Self::M {
+                simd.$and(a, b)
+            }
+            #[inline(always)]
+            fn v_select(simd: S, m: Self::M, a: Self::V, b: Self::V) -> Self::V {
+                simd.$select(m, a, b)
+            }
+        }
+    };
+}
+
+lane!(
+    f64,
+    f64s,
+    m64s,
+    F64_LANES,
+    as_simd_f64s,
+    splat_f64s,
+    partial_load_f64s,
+    partial_store_f64s,
+    add_f64s,
+    min_f64s,
+    max_f64s,
+    less_than_f64s,
+    equal_f64s,
+    or_m64s,
+    and_m64s,
+    select_f64s
+);
+lane!(
+    f32,
+    f32s,
+    m32s,
+    F32_LANES,
+    as_simd_f32s,
+    splat_f32s,
+    partial_load_f32s,
+    partial_store_f32s,
+    add_f32s,
+    min_f32s,
+    max_f32s,
+    less_than_f32s,
+    equal_f32s,
+    or_m32s,
+    and_m32s,
+    select_f32s
+);
+
 /// The cheapest column of `row + price` (the first on ties), its value and the second
 /// lowest value: the scalar reference of [`best_two_simd`] and its path for short rows.
-fn best_two(row: &[f64], price: &[f64]) -> (usize, f64, f64) {
-    let (mut jb, mut w1, mut w2) = (0, f64::INFINITY, f64::INFINITY);
+#[inline(always)]
+fn best_two<T: Copy + PartialOrd + std::ops::Add<Output = T>>(
+    row: &[T],
+    price: &[T],
+    inf: T,
+) -> (usize, T, T) {
+    let (mut jb, mut w1, mut w2) = (0, inf, inf);
     for (j, (&c, &q)) in row.iter().zip(price).enumerate() {
         let w = c + q;
         if w < w2 {
@@ -463,8 +588,8 @@ fn best_two(row: &[f64], price: &[f64]) -> (usize, f64, f64) {
     (jb, w1, w2)
 }
 
-/// Widest f64 vector handled by [`best_two_simd`] (AVX-512).
-const MAX_LANES: usize = 8;
+/// Widest vector handled by [`best_two_simd`] (AVX-512 f32).
+const MAX_LANES: usize = 16;
 
 /// Independent (best, second, column) accumulators of [`best_two_simd`]: each step of one
 /// depends on its previous step, so a single accumulator runs at the latency of that chain
@@ -482,42 +607,42 @@ const CHAINS: usize = 2;
 /// their minimum, often more than 24 columns within 1 % of the cost range; with the lists'
 /// upkeep the auction ran slower.)
 #[inline(always)]
-fn best_two_simd<S: Simd>(simd: S, row: &[f64], price: &[f64]) -> (usize, f64, f64) {
-    let lanes = S::F64_LANES;
+fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize, T, T) {
+    let lanes = T::LANES;
     if lanes == 1 || lanes > MAX_LANES || row.len() < 2 * lanes {
-        return best_two(row, price);
+        return best_two(row, price, T::INF);
     }
-    let (rh, rt) = S::as_simd_f64s(row);
-    let (ph, pt) = S::as_simd_f64s(price);
-    let inf = simd.splat_f64s(f64::INFINITY);
+    let (rh, rt) = T::split(row);
+    let (ph, pt) = T::split(price);
+    let inf = T::splat(simd, T::INF);
     let mut w1 = [inf; CHAINS];
     let mut w2 = [inf; CHAINS];
-    let mut idx = [simd.splat_f64s(0.0); CHAINS];
-    let mut lane_j = [0.0f64; MAX_LANES];
-    let mut jv = [simd.splat_f64s(0.0); CHAINS];
+    let mut idx = [T::splat(simd, T::of_index(0)); CHAINS];
+    let mut lane_j = [T::of_index(0); MAX_LANES];
+    let mut jv = [T::splat(simd, T::of_index(0)); CHAINS];
     for (c, v) in jv.iter_mut().enumerate() {
         for (l, x) in lane_j.iter_mut().enumerate().take(lanes) {
-            *x = (c * lanes + l) as f64;
+            *x = T::of_index(c * lanes + l);
         }
-        *v = simd.partial_load_f64s(&lane_j[..lanes]);
+        *v = T::load(simd, &lane_j[..lanes]);
     }
-    let step = simd.splat_f64s((CHAINS * lanes) as f64);
+    let step = T::splat(simd, T::of_index(CHAINS * lanes));
     #[inline(always)]
-    fn update<S: Simd>(
+    fn update<S: Simd, T: Lane<S>>(
         simd: S,
-        c: S::f64s,
-        q: S::f64s,
-        w1: &mut S::f64s,
-        w2: &mut S::f64s,
-        idx: &mut S::f64s,
-        jv: S::f64s,
+        c: T::V,
+        q: T::V,
+        w1: &mut T::V,
+        w2: &mut T::V,
+        idx: &mut T::V,
+        jv: T::V,
     ) {
-        let w = simd.add_f64s(c, q);
-        let lt = simd.less_than_f64s(w, *w1);
+        let w = T::v_add(simd, c, q);
+        let lt = T::v_lt(simd, w, *w1);
         // the second lowest: w1 when w beats it, else w if lower (off the w1 → idx chain)
-        *w2 = simd.min_f64s(*w2, simd.max_f64s(*w1, w));
-        *idx = simd.select_f64s(lt, jv, *idx);
-        *w1 = simd.min_f64s(*w1, w);
+        *w2 = T::v_min(simd, *w2, T::v_max(simd, *w1, w));
+        *idx = T::v_select(simd, lt, jv, *idx);
+        *w1 = T::v_min(simd, *w1, w);
     }
     let full = rh.len() / CHAINS * CHAINS;
     for (cs, qs) in rh[..full]
@@ -525,7 +650,7 @@ fn best_two_simd<S: Simd>(simd: S, row: &[f64], price: &[f64]) -> (usize, f64, f
         .zip(ph[..full].chunks_exact(CHAINS))
     {
         for k in 0..CHAINS {
-            update(
+            update::<S, T>(
                 simd,
                 cs[k],
                 qs[k],
@@ -534,43 +659,42 @@ fn best_two_simd<S: Simd>(simd: S, row: &[f64], price: &[f64]) -> (usize, f64, f
                 &mut idx[k],
                 jv[k],
             );
-            jv[k] = simd.add_f64s(jv[k], step);
+            jv[k] = T::v_add(simd, jv[k], step);
         }
     }
     // leftover vectors, one per chain, each still in column order within its chain
     for (k, (&c, &q)) in rh[full..].iter().zip(&ph[full..]).enumerate() {
-        update(simd, c, q, &mut w1[k], &mut w2[k], &mut idx[k], jv[k]);
+        update::<S, T>(simd, c, q, &mut w1[k], &mut w2[k], &mut idx[k], jv[k]);
     }
     // fold the chains into chain 0, lane by lane: lowest value (ties to the lowest column)
     // and the second lowest of the four values
     for k in 1..CHAINS {
         let (b1, b2, bi) = (w1[k], w2[k], idx[k]);
         let (a1, a2, ai) = (w1[0], w2[0], idx[0]);
-        let lt = simd.less_than_f64s(b1, a1);
-        let eq = simd.equal_f64s(b1, a1);
-        let lower = simd.less_than_f64s(bi, ai);
-        let take_b = simd.or_m64s(lt, simd.and_m64s(eq, lower));
-        w1[0] = simd.select_f64s(take_b, b1, a1);
-        idx[0] = simd.select_f64s(take_b, bi, ai);
-        w2[0] = simd.min_f64s(simd.max_f64s(a1, b1), simd.min_f64s(a2, b2));
+        let lt = T::v_lt(simd, b1, a1);
+        let eq = T::v_eq(simd, b1, a1);
+        let lower = T::v_lt(simd, bi, ai);
+        let take_b = T::v_or(simd, lt, T::v_and(simd, eq, lower));
+        w1[0] = T::v_select(simd, take_b, b1, a1);
+        idx[0] = T::v_select(simd, take_b, bi, ai);
+        w2[0] = T::v_min(simd, T::v_max(simd, a1, b1), T::v_min(simd, a2, b2));
     }
-    let mut a1 = [0.0f64; MAX_LANES];
-    let mut a2 = [0.0f64; MAX_LANES];
-    let mut ai = [0.0f64; MAX_LANES];
-    simd.partial_store_f64s(&mut a1[..lanes], w1[0]);
-    simd.partial_store_f64s(&mut a2[..lanes], w2[0]);
-    simd.partial_store_f64s(&mut ai[..lanes], idx[0]);
-    let total = lanes;
+    let mut a1 = [T::INF; MAX_LANES];
+    let mut a2 = [T::INF; MAX_LANES];
+    let mut ai = [T::of_index(0); MAX_LANES];
+    T::store(simd, &mut a1[..lanes], w1[0]);
+    T::store(simd, &mut a2[..lanes], w2[0]);
+    T::store(simd, &mut ai[..lanes], idx[0]);
     // best lane: lowest value, then lowest column
     let mut b = 0;
-    for l in 1..total {
+    for l in 1..lanes {
         if a1[l] < a1[b] || (a1[l] == a1[b] && ai[l] < ai[b]) {
             b = l;
         }
     }
-    let (mut jb, mut v1) = (ai[b] as usize, a1[b]);
-    let mut v2 = f64::INFINITY;
-    for l in 0..total {
+    let (mut jb, mut v1) = (Into::<f64>::into(ai[b]) as usize, a1[b]);
+    let mut v2 = T::INF;
+    for l in 0..lanes {
         if l != b && a1[l] < v2 {
             v2 = a1[l];
         }
@@ -594,10 +718,32 @@ fn best_two_simd<S: Simd>(simd: S, row: &[f64], price: &[f64]) -> (usize, f64, f
     (jb, v1, v2)
 }
 
+/// An auction phase scans its rows in f32 when ε ≥ `F32_EPS` · (R + 2 S), R the cost range
+/// and S the prices' spread: costs less the least cost and prices less the least price, in
+/// a power-of-two unit near R, rounded to f32 (prices are still kept and raised in f64). A
+/// scanned value is then within 2⁻²³ · (R + its price above the least) of the exact one,
+/// 1/32 of ε while prices rise by less than R + S in a phase: the phase keeps
+/// ε-complementary slackness with ε inflated by under 1/16. Each phase re-bids every row,
+/// so the last phase alone fixes the result's guarantee, and the last phases (small ε) run
+/// in f64. Half the bytes and twice the lanes per scan: `lap` at n = 2000 (a 16 MB f32
+/// matrix, which fits this machine's 32 MB L3) went from 383–390 to 266–268 ms, `greedy`
+/// at n = 300 by 5–8 %.
+const F32_EPS: f64 = 1.0 / (1u64 << 17) as f64;
+
+/// Prices spread over more than this many cost ranges keep a phase in f64 (the f32 values
+/// stay far inside f32's range).
+const F32_MAX_SPREAD: f64 = (1u64 << 20) as f64;
+
+/// Below this size the f64 rows are cached anyway and the copies would cost more than
+/// they save.
+const F32_MIN_N: usize = 64;
+
 /// An ε-optimal assignment by the forward auction algorithm with ε-scaling (Bertsekas).
 ///
 /// Returns (row → column, column prices). The assignment costs at most n·`eps_end` more than
-/// the optimum (ε-complementary slackness). `eps_start` should be about the cost range
+/// the optimum (ε-complementary slackness), or n·`eps_end`·(1 + 1/16) when `eps_end` is
+/// coarse enough, about 2⁻¹⁷ of the cost range or more, for the last phase to scan in
+/// single precision (n ≥ 64). `eps_start` should be about the cost range
 /// divided by a few; each phase divides ε by `factor` and keeps the prices. Used by the
 /// default optimizer's Frank–Wolfe steps, which need a good linear minimizer, not an exact
 /// one (they accept a step only when the true energy drops).
@@ -686,22 +832,64 @@ fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) 
     let eps_end = eps_end.max(scale * 1e-13).max(f64::MIN_POSITIVE);
     let mut eps = eps_start.max(eps_end);
     let factor = factor.max(1.5);
+    // The single-precision costs (from `lo`), made when a phase first needs them, and prices
+    // (from their least, per phase), in a power-of-two unit near the cost range, so that
+    // f32 holds them whatever the scale of the costs.
+    let range = hi - lo;
+    let unit = if range > 0.0 && range.is_finite() {
+        2f64.powi(range.log2().ceil() as i32)
+    } else {
+        f64::NAN // no f32 phase (below)
+    };
+    let mut c32: Vec<f32> = Vec::new();
+    let mut p32: Vec<f32> = Vec::new();
     loop {
         owner.iter_mut().for_each(|o| *o = NONE);
         assigned.iter_mut().for_each(|a| *a = NONE);
         queue.clear();
         queue.extend((0..n).rev());
-        while let Some(i) = queue.pop() {
-            let (j1, w1, w2) = best_two_simd(simd, &cost[i * n..(i + 1) * n], &p);
-            let inc = if w2.is_finite() { w2 - w1 } else { 0.0 };
-            // never a no-op: an increment below the price's ulp would otherwise stall a
-            // price war forever
-            p[j1] = (p[j1] + inc + eps).max(p[j1].next_up());
-            let old = std::mem::replace(&mut owner[j1], i);
-            assigned[i] = j1;
-            if old != NONE {
-                assigned[old] = NONE;
-                queue.push(old);
+        // See [`F32_EPS`]: a phase scans in f32 when ε dwarfs the rounding of its values.
+        let (pmin, pmax) = min_max(&p);
+        let spread = pmax - pmin;
+        if n >= F32_MIN_N
+            && unit.is_finite()
+            && spread <= F32_MAX_SPREAD * range
+            && eps >= (range + 2.0 * spread) * F32_EPS
+        {
+            if c32.is_empty() {
+                c32.extend(cost.iter().map(|&c| ((c - lo) / unit) as f32));
+            }
+            p32.clear();
+            p32.extend(p.iter().map(|&x| ((x - pmin) / unit) as f32));
+            while let Some(i) = queue.pop() {
+                let (j1, w1, w2) = best_two_simd(simd, &c32[i * n..(i + 1) * n], &p32);
+                let inc = if w2.is_finite() {
+                    (f64::from(w2) - f64::from(w1)) * unit
+                } else {
+                    0.0
+                };
+                p[j1] = (p[j1] + inc + eps).max(p[j1].next_up());
+                p32[j1] = ((p[j1] - pmin) / unit) as f32;
+                let old = std::mem::replace(&mut owner[j1], i);
+                assigned[i] = j1;
+                if old != NONE {
+                    assigned[old] = NONE;
+                    queue.push(old);
+                }
+            }
+        } else {
+            while let Some(i) = queue.pop() {
+                let (j1, w1, w2) = best_two_simd(simd, &cost[i * n..(i + 1) * n], &p);
+                let inc = if w2.is_finite() { w2 - w1 } else { 0.0 };
+                // never a no-op: an increment below the price's ulp would otherwise stall a
+                // price war forever
+                p[j1] = (p[j1] + inc + eps).max(p[j1].next_up());
+                let old = std::mem::replace(&mut owner[j1], i);
+                assigned[i] = j1;
+                if old != NONE {
+                    assigned[old] = NONE;
+                    queue.push(old);
+                }
             }
         }
         if eps <= eps_end {
@@ -733,12 +921,22 @@ mod tests {
                         };
                         let row: Vec<f64> = (0..len).map(|_| r()).collect();
                         let price: Vec<f64> = (0..len).map(|_| r()).collect();
-                        let a = best_two(&row, &price);
+                        let a = best_two(&row, &price, f64::INFINITY);
                         let b = best_two_simd(simd, &row, &price);
                         assert_eq!(
                             (a.0, a.1.to_bits(), a.2.to_bits()),
                             (b.0, b.1.to_bits(), b.2.to_bits()),
                             "len {len}"
+                        );
+                        // and on f32 lanes (twice as many), rounded values with ties
+                        let row: Vec<f32> = row.iter().map(|&x| x as f32).collect();
+                        let price: Vec<f32> = price.iter().map(|&x| x as f32).collect();
+                        let a = best_two(&row, &price, f32::INFINITY);
+                        let b = best_two_simd(simd, &row, &price);
+                        assert_eq!(
+                            (a.0, a.1.to_bits(), a.2.to_bits()),
+                            (b.0, b.1.to_bits(), b.2.to_bits()),
+                            "f32, len {len}"
                         );
                     }
                 }
@@ -779,23 +977,32 @@ mod tests {
 
     #[test]
     fn auction_is_eps_optimal() {
-        let n = 40;
-        let mut s = 99u64;
-        let cost: Vec<f64> = (0..n * n)
-            .map(|_| {
-                s ^= s << 13;
-                s ^= s >> 7;
-                s ^= s << 17;
-                (s % 10_000) as f64 / 1000.0
-            })
-            .collect();
-        let exact = solve_dense(&cost, n).unwrap().cost;
-        let eps = 1e-9;
-        let (perm, _) = auction(&cost, n, 2.5, eps, 7.0);
-        let mut seen = vec![false; n];
-        assert!(perm.iter().all(|&j| !std::mem::replace(&mut seen[j], true)));
-        let c: f64 = (0..n).map(|i| cost[i * n + perm[i]]).sum();
-        assert!(c >= exact - 1e-12 && c <= exact + n as f64 * eps + 1e-12);
+        // n = 40: f64 phases only; n = 150: f32 phases first. eps_end 1e-9: the last phases
+        // run in f64; 2e-3 (of a range of 10, above 2⁻¹⁷ of it): every phase runs in f32,
+        // within the documented (1 + 1/16).
+        for (n, eps, slack) in [(40, 1e-9, 1.0), (150, 1e-9, 1.0), (150, 2e-3, 1.0625)] {
+            let mut s = 99u64;
+            // costs offset far from 0: the f32 scan works on the costs less their least
+            let cost: Vec<f64> = (0..n * n)
+                .map(|_| {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    1e4 + (s % 10_000) as f64 / 1000.0
+                })
+                .collect();
+            let exact = solve_dense(&cost, n).unwrap().cost;
+            let (perm, _) = auction(&cost, n, 2.5, eps, 7.0);
+            let mut seen = vec![false; n];
+            assert!(perm.iter().all(|&j| !std::mem::replace(&mut seen[j], true)));
+            let c: f64 = (0..n).map(|i| cost[i * n + perm[i]]).sum();
+            let tol = 1e-12 * exact.abs();
+            assert!(c >= exact - tol, "n {n}");
+            assert!(
+                c <= exact + n as f64 * eps * slack + tol,
+                "n {n} eps {eps}: {c} vs {exact}"
+            );
+        }
     }
 }
 

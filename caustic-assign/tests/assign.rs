@@ -214,6 +214,40 @@ fn greedy_is_deterministic_and_thread_count_invariant() {
 }
 
 #[test]
+fn greedy_and_lap_are_invariant_under_power_of_two_scaling() {
+    // Scaling every coordinate by 2^k scales every f64 quantity exactly, and the
+    // single-precision parts (Frank–Wolfe's products, the auction's early phases) work in
+    // power-of-two units of their own: the same permutation and E·2^k at any scale (from
+    // 2^±70 on, f32 products and costs would under- or overflow unscaled).
+    let a = caustic(120, 7);
+    let b: Vec<Point> = caustic(120, 8)
+        .iter()
+        .map(|p| [0.8 * p[1], -p[0]])
+        .collect();
+    let scaled = |p: &[Point], k: i32| -> Vec<Point> {
+        let s = 2f64.powi(k);
+        p.iter().map(|q| [q[0] * s, q[1] * s]).collect()
+    };
+    let base = Greedy::new().assign(&a, &b).unwrap();
+    let lap = Lap::new().assign(&a, &b).unwrap();
+    for k in [-200, -130, -70, -20, 20, 70, 130, 200] {
+        let (sa, sb) = (scaled(&a, k), scaled(&b, k));
+        let g = Greedy::new().assign(&sa, &sb).unwrap();
+        assert_eq!(g.perm, base.perm, "greedy, 2^{k}");
+        assert_eq!(
+            g.info.energy,
+            base.info.energy * 2f64.powi(k),
+            "greedy E, 2^{k}"
+        );
+        assert_eq!(
+            Lap::new().assign(&sa, &sb).unwrap().perm,
+            lap.perm,
+            "lap, 2^{k}"
+        );
+    }
+}
+
+#[test]
 fn recovers_a_permuted_copy_exactly() {
     let a = caustic(300, 3);
     let truth = {
