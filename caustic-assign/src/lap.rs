@@ -725,9 +725,10 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
 /// 1/32 of ε while prices rise by less than R + S in a phase: the phase keeps
 /// ε-complementary slackness with ε inflated by under 1/16. Each phase re-bids every row,
 /// so the last phase alone fixes the result's guarantee, and the last phases (small ε) run
-/// in f64. Half the bytes and twice the lanes per scan: `lap` at n = 2000 (a 16 MB f32
-/// matrix, which fits this machine's 32 MB L3) went from 383–390 to 266–268 ms, `greedy`
-/// at n = 300 by 5–8 %.
+/// in f64. Half the bytes and twice the lanes per scan (a row of 300 in isolation: 100 ns
+/// against 149 ns). `lap` at n = 2000 (a 16 MB f32 matrix, which fits this machine's 32 MB
+/// L3): medians of 11 interleaved criterion runs 343 → 293 ms; `greedy` at n = 300, two
+/// runs each: 36.8 / 38.3 → 35.1 / 35.0 ms.
 const F32_EPS: f64 = 1.0 / (1u64 << 17) as f64;
 
 /// Prices spread over more than this many cost ranges keep a phase in f64 (the f32 values
