@@ -944,9 +944,16 @@ fn lap_step(
     };
     let (perm, prices) = match warm {
         Some(p) if p.len() == m && useful(&p) => {
-            auction_bounded(cost, bounds, m, p, (range * warm_eps, eps_end, 10.0))
+            auction_bounded(cost, bounds, m, p, (range * warm_eps, eps_end, 10.0), false)
         }
-        _ => auction_bounded(cost, bounds, m, vec![0.0; m], (range * 0.25, eps_end, 10.0)),
+        _ => auction_bounded(
+            cost,
+            bounds,
+            m,
+            vec![0.0; m],
+            (range * 0.25, eps_end, 10.0),
+            false,
+        ),
     };
     (perm, Some(prices))
 }

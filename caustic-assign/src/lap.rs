@@ -727,8 +727,10 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
 /// so the last phase alone fixes the result's guarantee, and the last phases (small ε) run
 /// in f64. Half the bytes and twice the lanes per scan (a row of 300 in isolation: 100 ns
 /// against 149 ns). `lap` at n = 2000 (a 16 MB f32 matrix, which fits this machine's 32 MB
-/// L3): medians of 11 interleaved criterion runs 343 → 293 ms; `greedy` at n = 300, two
-/// runs each: 36.8 / 38.3 → 35.1 / 35.0 ms.
+/// L3): medians of 11 interleaved criterion runs 343 → 293 ms. Not used by `greedy`'s
+/// Frank–Wolfe auctions: there the changed price paths moved its results (`fgw_quality`
+/// sets 1 / 2: above POT FGW's energy in 10 / 10 of 64 runs against 8 / 9) for about 5 %
+/// of its time (two criterion runs each: 36.8 / 38.3 → 35.1 / 35.0 ms at n = 300).
 const F32_EPS: f64 = 1.0 / (1u64 << 17) as f64;
 
 /// Prices spread over more than this many cost ranges keep a phase in f64 (the f32 values
@@ -761,6 +763,7 @@ pub fn auction(
         n,
         vec![0.0f64; n],
         (eps_start, eps_end, factor),
+        true,
     )
 }
 
@@ -775,18 +778,27 @@ pub fn auction_warm(
     factor: f64,
 ) -> (Vec<usize>, Vec<f64>) {
     assert_eq!(prices.len(), n, "one price per column");
-    auction_bounded(cost, min_max(cost), n, prices, (eps_start, eps_end, factor))
+    auction_bounded(
+        cost,
+        min_max(cost),
+        n,
+        prices,
+        (eps_start, eps_end, factor),
+        true,
+    )
 }
 
 /// [`auction_warm`] given `bounds` = [`min_max`] of `cost`, which the caller computed where
 /// it wrote the costs (a pass over n² values saved).
 /// `eps`: (start, end, factor) as for [`auction`].
+/// `single`: whether phases may scan in f32 (see [`F32_EPS`]).
 pub(crate) fn auction_bounded(
     cost: &[f64],
     bounds: (f64, f64),
     n: usize,
     prices: Vec<f64>,
     eps: (f64, f64, f64),
+    single: bool,
 ) -> (Vec<usize>, Vec<f64>) {
     Arch::new().dispatch(Auction {
         cost,
@@ -794,6 +806,7 @@ pub(crate) fn auction_bounded(
         n,
         prices,
         eps,
+        single,
     })
 }
 
@@ -804,6 +817,7 @@ struct Auction<'a> {
     n: usize,
     prices: Vec<f64>,
     eps: (f64, f64, f64),
+    single: bool,
 }
 
 impl WithSimd for Auction<'_> {
@@ -823,6 +837,7 @@ fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) 
         n,
         prices: mut p,
         eps: (eps_start, eps_end, factor),
+        single,
     } = run;
     let mut owner = vec![NONE; n];
     let mut assigned = vec![NONE; n];
@@ -852,7 +867,8 @@ fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) 
         // See [`F32_EPS`]: a phase scans in f32 when ε dwarfs the rounding of its values.
         let (pmin, pmax) = min_max(&p);
         let spread = pmax - pmin;
-        if n >= F32_MIN_N
+        if single
+            && n >= F32_MIN_N
             && unit.is_finite()
             && spread <= F32_MAX_SPREAD * range
             && eps >= (range + 2.0 * spread) * F32_EPS

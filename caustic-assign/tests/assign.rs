@@ -216,7 +216,7 @@ fn greedy_is_deterministic_and_thread_count_invariant() {
 #[test]
 fn greedy_and_lap_are_invariant_under_power_of_two_scaling() {
     // Scaling every coordinate by 2^k scales every f64 quantity exactly, and the
-    // single-precision parts (Frank–Wolfe's products, the auction's early phases) work in
+    // single-precision parts (greedy's Frank–Wolfe products, lap's early auction phases) work in
     // power-of-two units of their own: the same permutation and E·2^k at any scale (from
     // 2^±70 on, f32 products and costs would under- or overflow unscaled).
     let a = caustic(120, 7);
