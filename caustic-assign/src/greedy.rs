@@ -11,9 +11,9 @@
 //!    from the auction's prices, so few augmentations). The gradient G = `D_A · D_B[σ, :]` is
 //!    one matrix product, or an O(m²d) update when d entries of σ changed; it is carried from
 //!    one stage to the next (it does not depend on the norm) instead of being recomputed.
-//!    Frank–Wolfe's products run in single precision (its LAPs are only ε-optimal, with ε far
-//!    above f32 rounding); the swap search gets an exact G, by an f64 product or an f64
-//!    update of the incumbent's.
+//!    Frank–Wolfe's products run in single precision, on distances in a power-of-two unit
+//!    (its LAPs are only ε-optimal, with ε far above f32 rounding); the swap search gets an
+//!    exact G, by an f64 product or an f64 update of the incumbent's.
 //! 2. **Starts.** The centrality match (the first FW step from the barycenter J/m when
 //!    displacement is ignored: the gradient is rank one, so it matches points by the rank of
 //!    their total distance to the rest of their set); for m ≤ 128 also the barycenter step with
@@ -181,9 +181,10 @@ impl Greedy {
 
 /// The precision of a gradient product. Frank–Wolfe only ranks LAP costs, which its auction
 /// solves to within ε ≈ 3·10⁻⁷ of their range (m = 300), far above single precision's
-/// rounding; the swap search needs exact deltas. A single-precision product of m = 300 ran
-/// in a third of the time of the double one here (0.69 against 2.1 ms: half the bytes, twice
-/// the lanes, and the 360 KB operand fits this machine's 512 KB L2).
+/// rounding; the swap search needs exact deltas. A single-precision product of m = 300 in
+/// `ROW_BLOCK` rows ran in less than half the time of the double one here (0.98 / 1.08
+/// against 2.1 / 2.4 ms, two runs: half the bytes, twice the lanes, and the 360 KB operand
+/// fits this machine's 512 KB L2).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Precision {
     /// f64 throughout, as the swap search's deltas need.
