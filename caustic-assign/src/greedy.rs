@@ -229,19 +229,17 @@ impl Scalar for f32 {
         let mut tmp = vec![0.0f32; out.len()];
         let dst = faer::MatMut::from_row_major_slice_mut(&mut tmp, a.nrows(), b.ncols());
         faer::linalg::matmul::matmul(dst, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
-        match acc {
-            faer::Accum::Replace => (out.iter_mut().zip(&tmp)).for_each(|(o, &x)| {
-                *o = scale * f64::from(x);
-            }),
-            faer::Accum::Add => (out.iter_mut().zip(&tmp)).for_each(|(o, &x)| {
-                *o += scale * f64::from(x);
-            }),
+        let add = matches!(acc, faer::Accum::Add);
+        for (o, &x) in out.iter_mut().zip(&tmp) {
+            let v = scale * f64::from(x);
+            *o = if add { *o + v } else { v };
         }
     }
 }
 
-/// out (m×m) ← or += `scale` · A (m×d) · B (d×m), row-major, in fixed row blocks of `ROW_BLOCK`, each
-/// a sequential faer product: the result does not depend on the number of threads.
+/// out (m×m) ← or += `scale` · A (m×d) · B (d×m), row-major, in fixed row blocks of
+/// `ROW_BLOCK`, each a sequential faer product: the result does not depend on the number of
+/// threads.
 fn block_matmul<T: Scalar>(
     out: &mut [f64],
     (a, b, scale): (&[T], &[T], f64),
