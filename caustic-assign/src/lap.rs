@@ -605,7 +605,9 @@ const CHAINS: usize = 2;
 /// the row's when the list's second lowest is below the least value it left out — answered
 /// only 36–47 % of the bids of `greedy` at n = 300: Frank–Wolfe's cost rows are dense near
 /// their minimum, often more than 24 columns within 1 % of the cost range; with the lists'
-/// upkeep the auction ran slower.)
+/// upkeep the auction ran slower. A scan of the two lowest values by min/max alone, four
+/// chains, then the column by a scalar search for the lowest: 232 ns against 112–152 ns
+/// for a row of 300 f64, 2026-12-21.)
 #[inline(always)]
 fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize, T, T) {
     let lanes = T::LANES;
