@@ -831,6 +831,26 @@ impl WithSimd for Auction<'_> {
     }
 }
 
+/// Row i's bid for column j: its price rises by `inc + eps` (never a no-op: an increment below
+/// the price's ulp would otherwise stall a price war forever), i takes j, and j's previous
+/// owner goes back to the queue.
+#[inline(always)]
+fn award(
+    p: &mut [f64],
+    (owner, assigned, queue): (&mut [usize], &mut [usize], &mut Vec<usize>),
+    i: usize,
+    j: usize,
+    (inc, eps): (f64, f64),
+) {
+    p[j] = (p[j] + inc + eps).max(p[j].next_up());
+    let old = std::mem::replace(&mut owner[j], i);
+    assigned[i] = j;
+    if old != NONE {
+        assigned[old] = NONE;
+        queue.push(old);
+    }
+}
+
 #[inline(always)]
 fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) {
     let Auction {
@@ -887,28 +907,26 @@ fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) 
                 } else {
                     0.0
                 };
-                p[j1] = (p[j1] + inc + eps).max(p[j1].next_up());
+                award(
+                    &mut p,
+                    (&mut owner, &mut assigned, &mut queue),
+                    i,
+                    j1,
+                    (inc, eps),
+                );
                 p32[j1] = ((p[j1] - pmin) / unit) as f32;
-                let old = std::mem::replace(&mut owner[j1], i);
-                assigned[i] = j1;
-                if old != NONE {
-                    assigned[old] = NONE;
-                    queue.push(old);
-                }
             }
         } else {
             while let Some(i) = queue.pop() {
                 let (j1, w1, w2) = best_two_simd(simd, &cost[i * n..(i + 1) * n], &p);
                 let inc = if w2.is_finite() { w2 - w1 } else { 0.0 };
-                // never a no-op: an increment below the price's ulp would otherwise stall a
-                // price war forever
-                p[j1] = (p[j1] + inc + eps).max(p[j1].next_up());
-                let old = std::mem::replace(&mut owner[j1], i);
-                assigned[i] = j1;
-                if old != NONE {
-                    assigned[old] = NONE;
-                    queue.push(old);
-                }
+                award(
+                    &mut p,
+                    (&mut owner, &mut assigned, &mut queue),
+                    i,
+                    j1,
+                    (inc, eps),
+                );
             }
         }
         if eps <= eps_end {
