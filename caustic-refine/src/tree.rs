@@ -145,22 +145,40 @@ impl<const K: usize> Knn<K> {
     }
 }
 
+/// What the tree knows of one slot, in one record: matching and removing a slot (random
+/// slots, in the order of the farthest-closest loop) then touches one cache line, not one
+/// per field.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    /// The point (+∞ once removed, so that scans never admit it).
+    x: f64,
+    y: f64,
+    /// Tie-break key (DEAD once removed).
+    key: u32,
+    /// The leaf holding the slot.
+    leaf: u32,
+}
+
+/// A leaf: its slot range and its parent link, one record for the same reason as [`Slot`].
+#[derive(Debug, Clone, Copy)]
+struct Leaf {
+    lo: u32,
+    hi: u32,
+    /// `(parent inner index << 1) | side`; NIL at the root.
+    up: u32,
+}
+
 /// The kd-tree. Slot k is point k of the input.
 #[derive(Debug, Clone)]
 pub(crate) struct Tree {
-    xs: Vec<f64>,
-    ys: Vec<f64>,
-    keys: Vec<u32>,
+    slots: Vec<Slot>,
     inner: Vec<Inner>,
-    /// Slot ranges of the leaves.
-    leaves: Vec<(u32, u32)>,
+    leaves: Vec<Leaf>,
     /// The root reference and its key bound.
     root: u32,
     root_key: u32,
-    /// `(parent inner index << 1) | side` for each inner node and leaf; NIL at the root.
+    /// `(parent inner index << 1) | side` for each inner node; NIL at the root.
     inner_up: Vec<u32>,
-    leaf_up: Vec<u32>,
-    leaf_of: Vec<u32>,
 }
 
 const NIL: u32 = u32::MAX;
@@ -174,16 +192,21 @@ impl Tree {
         debug_assert!(n > 0 && codes.len() == n && keys.len() == n);
         let leaves = n.div_ceil(LEAF) * 2;
         let mut t = Tree {
-            xs: points.iter().map(|p| p[0]).collect(),
-            ys: points.iter().map(|p| p[1]).collect(),
-            keys: keys.to_vec(),
+            slots: points
+                .iter()
+                .zip(keys)
+                .map(|(p, &key)| Slot {
+                    x: p[0],
+                    y: p[1],
+                    key,
+                    leaf: 0,
+                })
+                .collect(),
             inner: Vec::with_capacity(leaves),
             leaves: Vec::with_capacity(leaves),
             root: NIL,
             root_key: DEAD,
             inner_up: Vec::with_capacity(leaves),
-            leaf_up: Vec::with_capacity(leaves),
-            leaf_of: vec![0; n],
         };
         let (r, _, key) = t.build(codes, 0, n, NIL);
         t.root = r;
@@ -196,13 +219,16 @@ impl Tree {
     fn build(&mut self, codes: &[u64], lo: usize, hi: usize, up: u32) -> (u32, [f64; 4], u32) {
         if hi - lo <= LEAF {
             let id = self.leaves.len() as u32;
-            self.leaves.push((lo as u32, hi as u32));
-            self.leaf_up.push(up);
+            self.leaves.push(Leaf {
+                lo: lo as u32,
+                hi: hi as u32,
+                up,
+            });
             let (mut bb, mut mk) = (EMPTY_BB, DEAD);
-            for s in lo..hi {
-                bb = union(bb, [self.xs[s], self.ys[s], self.xs[s], self.ys[s]]);
-                mk = mk.min(self.keys[s]);
-                self.leaf_of[s] = id;
+            for p in &mut self.slots[lo..hi] {
+                bb = union(bb, [p.x, p.y, p.x, p.y]);
+                mk = mk.min(p.key);
+                p.leaf = id;
             }
             return (LEAF_BIT | id, bb, mk);
         }
@@ -243,7 +269,7 @@ impl Tree {
 
     /// Number of slots (live or not).
     pub fn len(&self) -> usize {
-        self.xs.len()
+        self.slots.len()
     }
 
     /// The live point nearest to `q`: `(slot, squared distance)`, ties to the smallest key.
@@ -280,7 +306,7 @@ impl Tree {
     /// The leaf holding `slot` (a good `hint` for queries near that point, live or not).
     #[inline]
     pub fn leaf(&self, slot: u32) -> u32 {
-        self.leaf_of[slot as usize]
+        self.slots[slot as usize].leaf
     }
 
     /// [`nearest_k`](Self::nearest_k), searched bottom-up from leaf `hint`: scan it, then
@@ -306,7 +332,7 @@ impl Tree {
             return s.result();
         }
         self.scan(hint, &mut s);
-        let mut up = self.leaf_up[hint as usize];
+        let mut up = self.leaves[hint as usize].up;
         while up != NIL {
             let (k, side) = ((up >> 1) as usize, (up & 1) as usize);
             let n = &self.inner[k];
@@ -331,14 +357,13 @@ impl Tree {
     /// Scan leaf `leaf` into `s`.
     #[inline(always)]
     fn scan<const K: usize>(&self, leaf: u32, s: &mut Knn<K>) {
-        let (lo, hi) = self.leaves[leaf as usize];
+        let Leaf { lo, hi, .. } = self.leaves[leaf as usize];
         let (lo, hi) = (lo as usize, hi as usize);
-        let (xs, ys, keys) = (&self.xs[lo..hi], &self.ys[lo..hi], &self.keys[lo..hi]);
-        for t in 0..xs.len() {
-            let dx = xs[t] - s.q[0];
-            let dy = ys[t] - s.q[1];
+        for (t, p) in self.slots[lo..hi].iter().enumerate() {
+            let dx = p.x - s.q[0];
+            let dy = p.y - s.q[1];
             // Removed slots sit at +∞ with key DEAD: never admitted.
-            s.offer(dx * dx + dy * dy, keys[t], (lo + t) as u32);
+            s.offer(dx * dx + dy * dy, p.key, (lo + t) as u32);
         }
     }
 
@@ -386,20 +411,17 @@ impl Tree {
     #[inline(always)]
     pub fn prefetch_slot(&self, pf: &crate::prefetch::Prefetch, slot: u32) {
         let s = slot as usize;
-        pf.at(&self.xs, s);
-        pf.at(&self.ys, s);
-        pf.at(&self.keys, s);
-        pf.at(&self.leaf_of, s);
+        pf.at(&self.slots, s);
     }
 
     /// Stage 2 of [`prefetch_slot`](Self::prefetch_slot): the slot's leaf and its parent.
     #[inline(always)]
     pub fn prefetch_leaf(&self, pf: &crate::prefetch::Prefetch, slot: u32) {
-        let Some(&leaf) = self.leaf_of.get(slot as usize) else {
+        let Some(leaf) = self.slots.get(slot as usize).map(|p| p.leaf) else {
             return;
         };
         pf.at(&self.leaves, leaf as usize);
-        if let Some(&up) = self.leaf_up.get(leaf as usize)
+        if let Some(&Leaf { up, .. }) = self.leaves.get(leaf as usize)
             && up != NIL
         {
             pf.at(&self.inner, (up >> 1) as usize);
@@ -409,13 +431,13 @@ impl Tree {
     /// The tie-break key of a slot (DEAD once removed).
     #[inline(always)]
     pub fn key(&self, slot: u32) -> u32 {
-        self.keys[slot as usize]
+        self.slots[slot as usize].key
     }
 
     /// Whether a slot is still live.
     #[inline(always)]
     pub fn is_live(&self, slot: u32) -> bool {
-        self.keys[slot as usize] != DEAD
+        self.slots[slot as usize].key != DEAD
     }
 
     /// Nearest live point for every query, in parallel (each answer is a pure function of
@@ -474,21 +496,20 @@ impl Tree {
     /// Raise the tie-break key of a live slot (keys may only grow: node bounds stay valid).
     #[inline]
     pub fn raise_key(&mut self, slot: u32, key: u32) {
-        debug_assert!(key >= self.keys[slot as usize] && key != DEAD);
-        self.keys[slot as usize] = key;
+        let p = &mut self.slots[slot as usize];
+        debug_assert!(key >= p.key && key != DEAD);
+        p.key = key;
     }
 
     /// Remove a live slot and refit the boxes and key bounds on its path, stopping where
     /// nothing changes.
     pub fn remove(&mut self, slot: u32) {
         let s = slot as usize;
-        debug_assert!(self.keys[s] != DEAD);
-        let (x, y) = (self.xs[s], self.ys[s]);
-        self.keys[s] = DEAD;
-        self.xs[s] = f64::INFINITY;
-        self.ys[s] = f64::INFINITY;
-        let leaf = self.leaf_of[s] as usize;
-        let mut up = self.leaf_up[leaf];
+        let p = &mut self.slots[s];
+        debug_assert!(p.key != DEAD);
+        let (x, y, leaf) = (p.x, p.y, p.leaf as usize);
+        (p.x, p.y, p.key) = (f64::INFINITY, f64::INFINITY, DEAD);
+        let Leaf { lo, hi, mut up } = self.leaves[leaf];
         if up != NIL {
             // A point strictly inside its leaf's tight box is not extreme: the box stays,
             // other points remain, and the key bound (a lower bound) stays valid.
@@ -497,13 +518,11 @@ impl Tree {
                 return;
             }
         }
-        let (lo, hi) = self.leaves[leaf];
         let (mut bb, mut mk) = (EMPTY_BB, DEAD);
-        for t in lo as usize..hi as usize {
-            if self.keys[t] != DEAD {
-                let (x, y) = (self.xs[t], self.ys[t]);
-                bb = union(bb, [x, y, x, y]);
-                mk = mk.min(self.keys[t]);
+        for p in &self.slots[lo as usize..hi as usize] {
+            if p.key != DEAD {
+                bb = union(bb, [p.x, p.y, p.x, p.y]);
+                mk = mk.min(p.key);
             }
         }
         while up != NIL {
