@@ -467,6 +467,12 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
 /// page faults (about 3.8 µs each on the development VM; 100k sources: 1,560 pages, about
 /// 6 ms a run, most of the run's faults), and refinement runs again every blended
 /// iteration. Results never depend on it (every entry is written before it is read).
+///
+/// The other per-run buffers (positions, tree, queues) are not kept. At 7,060 they still
+/// fault about 140 pages a run (glibc returns the freed heap top); with glibc's trim and mmap
+/// thresholds raised (`GLIBC_TUNABLES`) that fell to 1.5 a run, but the time only moved
+/// within this host's noise (2026-12-21, 5 × 101 runs a side, interleaved: medians
+/// 5.95–7.16 against 5.72–7.46 ms), so recycling them is not worth its code.
 static SPARE_ENTRIES: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
 
 /// Entries kept between runs at most (64 MiB; 2²⁰ sources).
