@@ -406,8 +406,7 @@ impl Tree {
         }
     }
 
-    /// Prefetch what matching and removing `slot` reads first (stage 1: the slot's own
-    /// arrays).
+    /// Prefetch what matching and removing `slot` reads first (stage 1: the slot's record).
     #[inline(always)]
     pub fn prefetch_slot(&self, pf: &crate::prefetch::Prefetch, slot: u32) {
         let s = slot as usize;
