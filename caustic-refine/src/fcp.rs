@@ -152,7 +152,9 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     let nb = tree.len();
     let (b_start, b_idx, b_xy) = (bp.start, bp.idx, bp.xy);
     // Unmatched sources at each target position; its smallest unmatched index is its tree
-    // key (`Tree::key`), which also serves as an exact entry's stamp.
+    // key (`Tree::key`), which also serves as an exact entry's stamp. (Kept in one record
+    // with the group roots, like the tree's slots, it measured no change: 1M `noise` medians
+    // about 1.91 s either way, 100k 145 / 141 ms; 2026-12-21, 4–5 interleaved runs a side.)
     let mut b_rest: Vec<u32> = b_start.windows(2).map(|w| w[1] - w[0]).collect();
 
     // The quantum: a power of two near 2⁻⁴⁰ of the largest coordinate magnitude, so that
