@@ -80,9 +80,9 @@
 use std::sync::Mutex;
 
 use crate::heap::{Entry, GlobalQueue, Groups, NEAR_K, NIL, Prio};
-use crate::positions::Positions;
+use crate::positions::{PosBufs, Positions};
 use crate::prefetch::Prefetch;
-use crate::tree::{Scratch, Tree, dist2};
+use crate::tree::{Scratch, Tree, TreeBufs, dist2};
 use crate::{Point, RefineError, validate_bijective};
 
 /// Targets found by a re-query (the initial pass finds `NEAR_K`). Re-queried entries sit
@@ -141,16 +141,17 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     let m = from.len();
     // Source positions, and target positions in Morton order as the tree's slots (the two
     // are independent: build them side by side).
+    let spare = take_spare();
     let (ip, (bp, mut tree)) = rayon::join(
-        || Positions::new(from),
+        || Positions::new_in(from, spare.from),
         || {
-            let bp = Positions::new(to);
-            let tree = Tree::over(&bp);
+            let bp = Positions::new_in(to, spare.to);
+            let tree = Tree::over_in(&bp, spare.tree);
             (bp, tree)
         },
     );
     let nb = tree.len();
-    let (b_start, b_idx, b_xy) = (bp.start, bp.idx, bp.xy);
+    let (b_start, b_idx, b_xy) = (&bp.start[..], &bp.idx[..], &bp.xy[..]);
     // Unmatched sources at each target position; its smallest unmatched index is its tree
     // key (`Tree::key`), which also serves as an exact entry's stamp. (Kept in one record
     // with the group roots, like the tree's slots, it measured no change: 1M `noise` medians
@@ -183,7 +184,7 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     };
 
     // Initial pass: every source position's K nearest target positions, as its entry.
-    let mut e = take_spare_entries();
+    let mut e = spare.entries;
     tree.nearest_k_into::<NEAR_K, _>(
         &ip.xy,
         |p, (slots, d2s, _)| Entry {
@@ -461,37 +462,80 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
             refresh(&mut gh, &groups, &root, w);
         }
     }
-    keep_spare_entries(groups.e);
+    keep_spare(Spare {
+        entries: groups.e,
+        from: ip.into_bufs(),
+        to: bp.into_bufs(),
+        tree: tree.into_bufs(),
+    });
     (perm, stats)
 }
 
-/// The entry arena of an earlier run, kept for the next: written afresh, its pages cost
-/// page faults (about 3.8 µs each on the development VM; 100k sources: 1,560 pages, about
-/// 6 ms a run, most of the run's faults), and refinement runs again every blended
-/// iteration. Results never depend on it (every entry is written before it is read).
+/// The buffers of an earlier run, kept for the next: written afresh, their pages cost page
+/// faults (about 3.8 µs each on the development VM), and refinement runs again every
+/// blended iteration. Results never depend on them (every value is written before it is
+/// read).
 ///
-/// The other per-run buffers (positions, tree, queues) are not kept. At 7,060 they still
-/// fault about 140 pages a run (glibc returns the freed heap top); with glibc's trim and mmap
-/// thresholds raised (`GLIBC_TUNABLES`) that fell to 1.5 a run, but the time only moved
-/// within this host's noise (2026-12-21, 5 × 101 runs a side, interleaved: medians
-/// 5.95–7.16 against 5.72–7.46 ms), so recycling them is not worth its code.
-static SPARE_ENTRIES: Mutex<Vec<Entry>> = Mutex::new(Vec::new());
+/// The entry arena is most of the faults at 100k (1,560 pages, about 6 ms a run). The
+/// positions and the tree matter at small sizes: at 7,060 they faulted about 140 pages a
+/// run, because the tree side is built on a rayon worker, in that thread's malloc arena, and
+/// glibc trims (`madvise`) the freed top of such an arena on every run. Timed by phase
+/// (2026-12-21, 201 runs, 2 threads), building the positions and the tree took a median of
+/// 1.31–1.37 ms with fresh buffers and 0.67–0.81 ms with glibc's trim and mmap thresholds
+/// raised (`GLIBC_TUNABLES`), which is what keeping them does without touching the
+/// allocator. (The smaller per-run vectors, on the calling thread's arena, fault rarely.)
+static SPARE: Mutex<Spare> = Mutex::new(Spare {
+    entries: Vec::new(),
+    from: PosBufs::new(),
+    to: PosBufs::new(),
+    tree: TreeBufs::new(),
+});
+
+/// Buffers kept between runs, see [`SPARE`].
+struct Spare {
+    entries: Vec<Entry>,
+    from: PosBufs,
+    to: PosBufs,
+    tree: TreeBufs,
+}
 
 /// Entries kept between runs at most (64 MiB; 2²⁰ sources).
 const SPARE_ENTRIES_MAX: usize = 1 << 20;
 
-fn take_spare_entries() -> Vec<Entry> {
-    std::mem::take(&mut *SPARE_ENTRIES.lock().unwrap_or_else(|e| e.into_inner()))
+/// Positions (of each set) and tree slots kept between runs at most: about 170 bytes a
+/// target in all, so 22 MiB here. Above, a run's other work dwarfs its faults.
+const SPARE_POSITIONS_MAX: usize = 1 << 17;
+
+/// The kept buffers (empty ones when another run holds them or none were kept).
+fn take_spare() -> Spare {
+    let mut spare = SPARE.lock().unwrap_or_else(|e| e.into_inner());
+    Spare {
+        entries: std::mem::take(&mut spare.entries),
+        from: std::mem::take(&mut spare.from),
+        to: std::mem::take(&mut spare.to),
+        tree: std::mem::take(&mut spare.tree),
+    }
 }
 
-fn keep_spare_entries(mut v: Vec<Entry>) {
-    if v.capacity() > SPARE_ENTRIES_MAX {
-        return;
+/// Keep a run's buffers for the next, each unless it is over its cap or smaller than the
+/// one already kept.
+fn keep_spare(mut run: Spare) {
+    run.entries.clear();
+    let mut guard = SPARE.lock().unwrap_or_else(|e| e.into_inner());
+    let spare = &mut *guard;
+    let cap = run.entries.capacity();
+    if cap <= SPARE_ENTRIES_MAX && cap > spare.entries.capacity() {
+        spare.entries = run.entries;
     }
-    v.clear();
-    let mut spare = SPARE_ENTRIES.lock().unwrap_or_else(|e| e.into_inner());
-    if spare.capacity() < v.capacity() {
-        *spare = v;
+    for (mine, kept) in [(run.from, &mut spare.from), (run.to, &mut spare.to)] {
+        let cap = mine.capacity();
+        if cap <= SPARE_POSITIONS_MAX && cap > kept.capacity() {
+            *kept = mine;
+        }
+    }
+    let cap = run.tree.capacity();
+    if cap <= SPARE_POSITIONS_MAX && cap > spare.tree.capacity() {
+        spare.tree = run.tree;
     }
 }
 

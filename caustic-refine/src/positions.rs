@@ -19,6 +19,40 @@ pub(crate) struct Positions {
     pub start: Vec<u32>,
     /// Input indices grouped by position.
     pub idx: Vec<u32>,
+    /// The sort's two buffers, kept only so that [`Positions::into_bufs`] can hand them on.
+    sort: [Vec<(u64, u32)>; 2],
+}
+
+/// The buffers of a [`Positions`] (and of the sort that builds it), emptied, for the next
+/// build to reuse: fresh ones cost their page faults on every run (see `fcp.rs`).
+#[derive(Debug, Default)]
+pub(crate) struct PosBufs {
+    xy: Vec<Point>,
+    code: Vec<u64>,
+    start: Vec<u32>,
+    idx: Vec<u32>,
+    sort: [Vec<(u64, u32)>; 2],
+}
+
+impl PosBufs {
+    /// No buffers yet.
+    pub const fn new() -> PosBufs {
+        PosBufs {
+            xy: Vec::new(),
+            code: Vec::new(),
+            start: Vec::new(),
+            idx: Vec::new(),
+            sort: [Vec::new(), Vec::new()],
+        }
+    }
+
+    /// The capacity held, in positions (the largest of the buffers').
+    pub fn capacity(&self) -> usize {
+        self.xy
+            .capacity()
+            .max(self.sort[0].capacity())
+            .max(self.sort[1].capacity())
+    }
 }
 
 /// An order-preserving map of a finite f64 (with −0.0 already folded into 0.0) to u64.
@@ -49,13 +83,22 @@ pub(crate) const CODE_BITS: u32 = 42;
 /// Stable LSD radix sort of (code, index) pairs by code, 11 bits a pass; passes whose digit
 /// is the same for every item are skipped.
 fn radix_sort(mut a: Vec<(u64, u32)>) -> Vec<(u64, u32)> {
+    radix_sort_in(&mut a, &mut Vec::new());
+    a
+}
+
+/// [`radix_sort`] of `a` in place, with `b` as the scratch buffer (its contents are
+/// overwritten; callers that sort repeatedly keep it, see [`PosBufs`]).
+fn radix_sort_in(a: &mut Vec<(u64, u32)>, b: &mut Vec<(u64, u32)>) {
     const BITS: u32 = 11;
     const BUCKETS: usize = 1 << BITS;
-    let mut b = vec![(0u64, 0u32); a.len()];
+    b.clear();
+    b.resize(a.len(), (0, 0));
+    let mut count = vec![0usize; BUCKETS];
     let mut shift = 0;
     while shift < CODE_BITS {
-        let mut count = vec![0usize; BUCKETS];
-        for &(c, _) in &a {
+        count.fill(0);
+        for &(c, _) in a.iter() {
             count[((c >> shift) as usize) & (BUCKETS - 1)] += 1;
         }
         if count.contains(&a.len()) {
@@ -68,15 +111,14 @@ fn radix_sort(mut a: Vec<(u64, u32)>) -> Vec<(u64, u32)> {
             *n = sum;
             sum += c;
         }
-        for &x in &a {
+        for &x in a.iter() {
             let d = ((x.0 >> shift) as usize) & (BUCKETS - 1);
             b[count[d]] = x;
             count[d] += 1;
         }
-        std::mem::swap(&mut a, &mut b);
+        std::mem::swap(a, b);
         shift += BITS;
     }
-    a
 }
 
 /// The indices of `points` in Morton order of their own bounding square (ties by index).
@@ -109,6 +151,18 @@ pub(crate) fn morton_order(points: &[Point]) -> Vec<u32> {
 impl Positions {
     /// Group `points` (finite, at most u32::MAX − 1 of them) into distinct positions.
     pub fn new(points: &[Point]) -> Positions {
+        Positions::new_in(points, PosBufs::default())
+    }
+
+    /// [`new`](Self::new) in the buffers `bufs` (their contents are discarded).
+    pub fn new_in(points: &[Point], bufs: PosBufs) -> Positions {
+        let PosBufs {
+            mut xy,
+            mut code,
+            mut start,
+            mut idx,
+            sort: [mut keys, mut tmp],
+        } = bufs;
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in points {
             for d in 0..2 {
@@ -124,16 +178,13 @@ impl Positions {
         } else {
             0.0
         };
-        let keys: Vec<(u64, u32)> = points
-            .iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let qx = ((p[0] - lo[0]) * scale) as u64;
-                let qy = ((p[1] - lo[1]) * scale) as u64;
-                (morton(qx, qy), k as u32)
-            })
-            .collect();
-        let mut keys = radix_sort(keys);
+        keys.clear();
+        keys.extend(points.iter().enumerate().map(|(k, p)| {
+            let qx = ((p[0] - lo[0]) * scale) as u64;
+            let qy = ((p[1] - lo[1]) * scale) as u64;
+            (morton(qx, qy), k as u32)
+        }));
+        radix_sort_in(&mut keys, &mut tmp);
         // Equal points have equal codes; sort each run of equal codes by (x, y, index) so that
         // equal points are adjacent with ascending indices (runs are short unless points are).
         let key = |k: u32| {
@@ -151,10 +202,14 @@ impl Positions {
             }
             r = e;
         }
-        let mut xy = Vec::with_capacity(points.len());
-        let mut code = Vec::with_capacity(points.len());
-        let mut start = Vec::with_capacity(points.len() + 1);
-        let mut idx = Vec::with_capacity(points.len());
+        xy.clear();
+        code.clear();
+        start.clear();
+        idx.clear();
+        xy.reserve(points.len());
+        code.reserve(points.len());
+        start.reserve(points.len() + 1);
+        idx.reserve(points.len());
         let mut prev: Option<(u64, u64, u64)> = None;
         for &(c, k) in &keys {
             let p = points[k as usize];
@@ -174,6 +229,18 @@ impl Positions {
             code,
             start,
             idx,
+            sort: [keys, tmp],
+        }
+    }
+
+    /// The buffers, for a later [`new_in`](Self::new_in).
+    pub fn into_bufs(self) -> PosBufs {
+        PosBufs {
+            xy: self.xy,
+            code: self.code,
+            start: self.start,
+            idx: self.idx,
+            sort: self.sort,
         }
     }
 

@@ -183,35 +183,88 @@ pub(crate) struct Tree {
 
 const NIL: u32 = u32::MAX;
 
+/// The buffers of a [`Tree`], for the next build to reuse (see `PosBufs`).
+#[derive(Debug, Default)]
+pub(crate) struct TreeBufs {
+    slots: Vec<Slot>,
+    inner: Vec<Inner>,
+    leaves: Vec<Leaf>,
+    inner_up: Vec<u32>,
+}
+
+impl TreeBufs {
+    /// No buffers yet.
+    pub const fn new() -> TreeBufs {
+        TreeBufs {
+            slots: Vec::new(),
+            inner: Vec::new(),
+            leaves: Vec::new(),
+            inner_up: Vec::new(),
+        }
+    }
+
+    /// The capacity held, in slots.
+    pub fn capacity(&self) -> usize {
+        self.slots.capacity()
+    }
+}
+
 impl Tree {
     /// Build over `points` (distinct, finite, fewer than 2³¹, sorted by their Morton
     /// `codes`); `keys[k]` is the tie-break key of point k (smaller wins among equidistant
     /// points; distinct and < DEAD).
+    #[cfg(test)]
     pub fn new(points: &[Point], codes: &[u64], keys: &[u32]) -> Tree {
+        Tree::new_in(points, codes, |k| keys[k], TreeBufs::default())
+    }
+
+    /// [`new`](Self::new) with the key of point k given by `key(k)`, in the buffers `bufs`
+    /// (their contents are discarded).
+    fn new_in(points: &[Point], codes: &[u64], key: impl Fn(usize) -> u32, bufs: TreeBufs) -> Tree {
         let n = points.len();
-        debug_assert!(n > 0 && codes.len() == n && keys.len() == n);
+        debug_assert!(n > 0 && codes.len() == n);
         let leaves = n.div_ceil(LEAF) * 2;
+        let TreeBufs {
+            mut slots,
+            inner: mut inner_buf,
+            leaves: mut leaf_buf,
+            mut inner_up,
+        } = bufs;
+        slots.clear();
+        slots.extend(points.iter().enumerate().map(|(k, p)| Slot {
+            x: p[0],
+            y: p[1],
+            key: key(k),
+            leaf: 0,
+        }));
+        inner_buf.clear();
+        inner_buf.reserve(leaves);
+        leaf_buf.clear();
+        leaf_buf.reserve(leaves);
+        inner_up.clear();
+        inner_up.reserve(leaves);
         let mut t = Tree {
-            slots: points
-                .iter()
-                .zip(keys)
-                .map(|(p, &key)| Slot {
-                    x: p[0],
-                    y: p[1],
-                    key,
-                    leaf: 0,
-                })
-                .collect(),
-            inner: Vec::with_capacity(leaves),
-            leaves: Vec::with_capacity(leaves),
+            slots,
+            inner: inner_buf,
+            leaves: leaf_buf,
             root: NIL,
             root_key: DEAD,
-            inner_up: Vec::with_capacity(leaves),
+            inner_up,
         };
         let (r, _, key) = t.build(codes, 0, n, NIL);
         t.root = r;
         t.root_key = key;
         t
+    }
+
+    /// The buffers, for a later [`over_in`](Self::over_in).
+    pub fn into_bufs(self) -> TreeBufs {
+        TreeBufs {
+            slots: self.slots,
+            inner: self.inner,
+            leaves: self.leaves,
+            inner_up: self.inner_up,
+        }
     }
 
     /// Build the subtree over slots `lo..hi` whose parent link is `up`; returns its
@@ -261,10 +314,13 @@ impl Tree {
     /// Build over the distinct `positions` of a set (slot k = position k), each keyed by its
     /// smallest input index, so that ties resolve to the smallest index of the set.
     pub fn over(positions: &crate::positions::Positions) -> Tree {
-        let keys: Vec<u32> = (0..positions.len())
-            .map(|p| positions.indices(p)[0])
-            .collect();
-        Tree::new(&positions.xy, &positions.code, &keys)
+        Tree::over_in(positions, TreeBufs::default())
+    }
+
+    /// [`over`](Self::over) in the buffers `bufs` (their contents are discarded).
+    pub fn over_in(positions: &crate::positions::Positions, bufs: TreeBufs) -> Tree {
+        let first = |p: usize| positions.idx[positions.start[p] as usize];
+        Tree::new_in(&positions.xy, &positions.code, first, bufs)
     }
 
     /// Number of slots (live or not).

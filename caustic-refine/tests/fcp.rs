@@ -113,18 +113,32 @@ fn a_set_above_the_prefetching_size_equals_brute_force() {
     assert_equals_brute_force(&near, &b);
 }
 
-/// A run leaves its candidate arena to the next; whatever it held must never show.
+/// A run leaves its buffers (entry arena, positions, tree) to the next; whatever they held
+/// must never show, whatever the sizes and duplicates of the runs before.
 #[test]
 fn arenas_left_by_earlier_runs_never_show_in_a_result() {
     let big = caustic_like(2500, 61);
     let big_i = jitter(&big, 0.01, 62);
     let small = uniform(300, 63);
     let small_i = uniform(300, 64);
+    // many duplicates on a coarse grid: other position counts and index runs
+    let snap = |v: &[[f64; 2]]| -> Vec<[f64; 2]> {
+        v.iter()
+            .map(|p| [(p[0] * 8.0).round() / 8.0, (p[1] * 8.0).round() / 8.0])
+            .collect()
+    };
+    let (dup, dup_i) = (snap(&uniform(900, 65)), snap(&uniform(900, 66)));
     let expect_big = farthest_closest_brute_force(&big_i, &big).unwrap();
     let expect_small = farthest_closest_brute_force(&small_i, &small).unwrap();
+    let expect_dup = farthest_closest_brute_force(&dup_i, &dup).unwrap();
     for _ in 0..3 {
         assert_eq!(fast(&big_i, &big), expect_big);
         assert_eq!(fast(&small_i, &small), expect_small);
+        assert_eq!(fast(&dup_i, &dup), expect_dup);
+        assert_eq!(
+            fast(&dup, &dup_i),
+            farthest_closest_brute_force(&dup, &dup_i).unwrap()
+        );
     }
 }
 
