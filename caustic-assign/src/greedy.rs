@@ -267,14 +267,16 @@ fn block_matmul<T: Scalar>(
 /// `d / s` in f32 and s, a power of two at or above the largest |d| (1 when all are 0):
 /// the operand of [`Precision::Single`] products, within f32's range whatever the scale
 /// of the coordinates.
-fn single(d: &[f64]) -> (Vec<f32>, f64) {
+fn single(d: &[f64], out: &mut Vec<f32>) -> f64 {
     let big = d.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
     let s = if big > 0.0 && big.is_finite() {
         2f64.powi(big.log2().ceil() as i32)
     } else {
         1.0
     };
-    (d.iter().map(|&x| (x / s) as f32).collect(), s)
+    out.clear();
+    out.extend(d.iter().map(|&x| (x / s) as f32));
+    s
 }
 
 /// (Q, the rows σ of D_B) or, given `old`, (D_A's columns `changed`, the rows
@@ -317,68 +319,119 @@ fn gradient_operands<T: Scalar>(
 /// Every buffer gets the capacity of the largest request (m²), so any buffer serves any
 /// request without reallocating; untouched capacity costs nothing.
 /// Small pools (up to [`SPARE_BUF_MAX`] values a buffer) also keep their buffers for the
-/// next assignment in a process-wide spare list (at most [`SPARE_MAX`] values in all): the
-/// subset assignment is called again and again (every blend, every bench iteration), and
-/// at n = 300 the page faults of fresh buffers were about a tenth of its CPU time.
+/// next assignment in a process-wide spare list (at most [`SPARE_MAX`] values of each type):
+/// the subset assignment is called again and again (every blend, every bench iteration),
+/// and at n = 300 the page faults of fresh buffers were about a tenth of its CPU time.
+/// The single-precision operands of Frank–Wolfe's products are pooled too: fresh, at
+/// n = 300, they were about 4 MB an assignment, mostly made on rayon workers, whose malloc
+/// arenas glibc trims when blocks are freed, so their pages faulted again on every
+/// assignment (about 150 faults each). Pooled (2026-12-21, `greedy_profile`, five
+/// interleaved pairs of 41 runs): medians 26.6–34.4 → 26.0–32.6 ms, each pair lower, and
+/// no page faults after the first assignment.
 struct Pool {
     bufs: std::sync::Mutex<Vec<Vec<f64>>>,
+    bufs32: std::sync::Mutex<Vec<Vec<f32>>>,
     cap: usize,
 }
 
 /// Buffers of at most this many values go to the spare list (m ≤ 1024; 8 MiB each).
 const SPARE_BUF_MAX: usize = 1 << 20;
-/// Values kept in the spare list at most (64 MiB).
+/// Values of one type kept in the spare list at most (64 MiB of f64, 32 MiB of f32).
 const SPARE_MAX: usize = 1 << 23;
 
 /// Buffers left by earlier assignments (see [`Pool`]).
 static SPARE: std::sync::Mutex<Vec<Vec<f64>>> = std::sync::Mutex::new(Vec::new());
+static SPARE32: std::sync::Mutex<Vec<Vec<f32>>> = std::sync::Mutex::new(Vec::new());
+
+/// An element type whose buffers a [`Pool`] recycles.
+trait Pooled: Copy + Default + Send + 'static {
+    /// The pool's list of free buffers of this type.
+    fn list(pool: &Pool) -> &std::sync::Mutex<Vec<Vec<Self>>>;
+    /// The process-wide spare list of this type.
+    fn spare() -> &'static std::sync::Mutex<Vec<Vec<Self>>>;
+}
+
+impl Pooled for f64 {
+    fn list(pool: &Pool) -> &std::sync::Mutex<Vec<Vec<f64>>> {
+        &pool.bufs
+    }
+    fn spare() -> &'static std::sync::Mutex<Vec<Vec<f64>>> {
+        &SPARE
+    }
+}
+
+impl Pooled for f32 {
+    fn list(pool: &Pool) -> &std::sync::Mutex<Vec<Vec<f32>>> {
+        &pool.bufs32
+    }
+    fn spare() -> &'static std::sync::Mutex<Vec<Vec<f32>>> {
+        &SPARE32
+    }
+}
+
+fn lock<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The spare buffers of at least `cap` values (a smaller one would reallocate on first use:
+/// those stay, a later, smaller assignment may take them).
+fn take_spare<T: Pooled>(cap: usize) -> Vec<Vec<T>> {
+    let mut bufs = Vec::new();
+    if cap <= SPARE_BUF_MAX {
+        let mut spare = lock(T::spare());
+        let mut k = 0;
+        while k < spare.len() {
+            if spare[k].capacity() >= cap {
+                bufs.push(spare.swap_remove(k));
+            } else {
+                k += 1;
+            }
+        }
+    }
+    bufs
+}
+
+/// Return a pool's buffers to the spare list, up to [`SPARE_MAX`] values in all.
+fn keep_spare<T: Pooled>(bufs: Vec<Vec<T>>) {
+    let mut spare = lock(T::spare());
+    let mut held: usize = spare.iter().map(Vec::capacity).sum();
+    for b in bufs {
+        if held + b.capacity() > SPARE_MAX {
+            break;
+        }
+        held += b.capacity();
+        spare.push(b);
+    }
+}
 
 impl Pool {
     fn new(cap: usize) -> Self {
-        let mut bufs = Vec::new();
-        if cap <= SPARE_BUF_MAX {
-            let mut spare = SPARE.lock().unwrap_or_else(|e| e.into_inner());
-            // a smaller buffer would reallocate on first use: leave those (a later, smaller
-            // assignment may take them)
-            let mut k = 0;
-            while k < spare.len() {
-                if spare[k].capacity() >= cap {
-                    bufs.push(spare.swap_remove(k));
-                } else {
-                    k += 1;
-                }
-            }
-        }
         Pool {
-            bufs: std::sync::Mutex::new(bufs),
+            bufs: std::sync::Mutex::new(take_spare(cap)),
+            bufs32: std::sync::Mutex::new(take_spare(cap)),
             cap,
         }
     }
 
     /// A zeroed buffer of `len` values.
-    fn take(&self, len: usize) -> Buf<'_> {
+    fn take<T: Pooled>(&self, len: usize) -> Buf<'_, T> {
         let mut b = self.take_overwritten(len);
-        b.v.fill(0.0);
+        b.v.fill(T::default());
         b
     }
 
     /// A buffer of `len` values that the caller overwrites entirely before reading any:
     /// a recycled one keeps its old contents (zeroing m² values costs about a pass over
     /// them), so no result can depend on which buffer it gets either.
-    fn take_overwritten(&self, len: usize) -> Buf<'_> {
-        let mut v = self
-            .bufs
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .pop()
-            .unwrap_or_default();
+    fn take_overwritten<T: Pooled>(&self, len: usize) -> Buf<'_, T> {
+        let mut v = lock(T::list(self)).pop().unwrap_or_default();
         v.reserve_exact(self.cap.max(len).saturating_sub(v.len()));
-        v.resize(len, 0.0);
+        v.resize(len, T::default());
         Buf { v, pool: self }
     }
 
     /// A copy of `x`.
-    fn copy(&self, x: &[f64]) -> Buf<'_> {
+    fn copy<T: Pooled>(&self, x: &[T]) -> Buf<'_, T> {
         let mut b = self.take(0);
         b.v.extend_from_slice(x);
         b
@@ -390,53 +443,45 @@ impl Drop for Pool {
         if self.cap > SPARE_BUF_MAX {
             return;
         }
-        let bufs = std::mem::take(self.bufs.get_mut().unwrap_or_else(|e| e.into_inner()));
-        let mut spare = SPARE.lock().unwrap_or_else(|e| e.into_inner());
-        let mut held: usize = spare.iter().map(Vec::capacity).sum();
-        for b in bufs {
-            if held + b.capacity() > SPARE_MAX {
-                break;
-            }
-            held += b.capacity();
-            spare.push(b);
-        }
+        keep_spare(std::mem::take(
+            self.bufs.get_mut().unwrap_or_else(|e| e.into_inner()),
+        ));
+        keep_spare(std::mem::take(
+            self.bufs32.get_mut().unwrap_or_else(|e| e.into_inner()),
+        ));
     }
 }
 
 /// A buffer of a [`Pool`], returned to it on drop.
-struct Buf<'a> {
-    v: Vec<f64>,
+struct Buf<'a, T: Pooled = f64> {
+    v: Vec<T>,
     pool: &'a Pool,
 }
 
-impl std::ops::Deref for Buf<'_> {
-    type Target = [f64];
-    fn deref(&self) -> &[f64] {
+impl<T: Pooled> std::ops::Deref for Buf<'_, T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
         &self.v
     }
 }
 
-impl std::ops::DerefMut for Buf<'_> {
-    fn deref_mut(&mut self) -> &mut [f64] {
+impl<T: Pooled> std::ops::DerefMut for Buf<'_, T> {
+    fn deref_mut(&mut self) -> &mut [T] {
         &mut self.v
     }
 }
 
-impl Clone for Buf<'_> {
+impl<T: Pooled> Clone for Buf<'_, T> {
     fn clone(&self) -> Self {
         self.pool.copy(&self.v)
     }
 }
 
-impl Drop for Buf<'_> {
+impl<T: Pooled> Drop for Buf<'_, T> {
     fn drop(&mut self) {
         let v = std::mem::take(&mut self.v);
         if v.capacity() > 0 {
-            self.pool
-                .bufs
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .push(v);
+            lock(T::list(self.pool)).push(v);
         }
     }
 }
@@ -498,8 +543,16 @@ impl<'a> Problem<'a> {
                 block_matmul(&mut g, (self.da, &q, 1.0), m, m, faer::Accum::Replace);
             }
             Precision::Single => {
-                let mut q = Vec::with_capacity(m * m);
-                gradient_operands(self.da32, self.db32, m, perm, None, &mut Vec::new(), &mut q);
+                let mut q = self.pool.take::<f32>(0);
+                gradient_operands(
+                    self.da32,
+                    self.db32,
+                    m,
+                    perm,
+                    None,
+                    &mut Vec::new(),
+                    &mut q.v,
+                );
                 let s = self.scale32;
                 block_matmul(&mut g, (self.da32, &q, s), m, m, faer::Accum::Replace);
             }
@@ -530,8 +583,8 @@ impl<'a> Problem<'a> {
                 block_matmul(g, (&cols, &delta, 1.0), m, d, faer::Accum::Add);
             }
             Precision::Single => {
-                let (mut cols, mut delta) = (Vec::with_capacity(m * d), Vec::with_capacity(m * d));
-                gradient_operands(self.da32, self.db32, m, new, old, &mut cols, &mut delta);
+                let (mut cols, mut delta) = (self.pool.take::<f32>(0), self.pool.take::<f32>(0));
+                gradient_operands(self.da32, self.db32, m, new, old, &mut cols.v, &mut delta.v);
                 block_matmul(g, (&cols, &delta, self.scale32), m, d, faer::Accum::Add);
             }
         }
@@ -1131,16 +1184,17 @@ impl Assigner for Greedy {
         let mut db = pool.take_overwritten(m * m);
         let mut c = pool.take_overwritten(m * m);
         let mut ct = pool.take_overwritten(m * m);
-        let ((da32, db32), ()) = rayon::join(
+        let (mut da32, mut db32) = (pool.take::<f32>(0), pool.take::<f32>(0));
+        let ((sa, sb), ()) = rayon::join(
             || {
                 rayon::join(
                     || {
                         distance_matrix_into(source, &mut da);
-                        single(&da)
+                        single(&da, &mut da32.v)
                     },
                     || {
                         distance_matrix_into(target, &mut db);
-                        single(&db)
+                        single(&db, &mut db32.v)
                     },
                 )
             },
@@ -1152,9 +1206,9 @@ impl Assigner for Greedy {
         let pb = Problem {
             da: &da,
             db: &db,
-            da32: &da32.0,
-            db32: &db32.0,
-            scale32: da32.1 * db32.1,
+            da32: &da32,
+            db32: &db32,
+            scale32: sa * sb,
             c: &c,
             ct: &ct,
             m,
@@ -1363,8 +1417,8 @@ mod tests {
         pool: &'a Pool,
     ) -> Problem<'a> {
         // leaked: a test's few matrices, kept for the `Problem`'s lifetime
-        let (da32, sa) = single(da);
-        let (db32, sb) = single(db);
+        let (mut da32, mut db32) = (Vec::new(), Vec::new());
+        let (sa, sb) = (single(da, &mut da32), single(db, &mut db32));
         Problem {
             da,
             db,
