@@ -142,10 +142,13 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     // Source positions, and target positions in Morton order as the tree's slots (the two
     // are independent: build them side by side).
     let spare = take_spare();
+    // Above the spare cap nothing is kept: the sort's buffers are freed at once, for the
+    // rest of the run to reuse.
+    let keep = m <= SPARE_POSITIONS_MAX;
     let (ip, (bp, mut tree)) = rayon::join(
-        || Positions::new_in(from, spare.from),
+        || Positions::new_in(from, spare.from, keep),
         || {
-            let bp = Positions::new_in(to, spare.to);
+            let bp = Positions::new_in(to, spare.to, keep);
             let tree = Tree::over_in(&bp, spare.tree);
             (bp, tree)
         },
@@ -502,8 +505,11 @@ struct Spare {
 /// Entries kept between runs at most (64 MiB; 2²⁰ sources).
 const SPARE_ENTRIES_MAX: usize = 1 << 20;
 
-/// Positions (of each set) and tree slots kept between runs at most: about 170 bytes a
-/// target in all, so 22 MiB here. Above, a run's other work dwarfs its faults.
+/// Positions (of each set) and tree slots kept between runs at most: about 180 bytes a
+/// point, 23 MiB here. Above, glibc's own reuse already spares most faults: at 1M (2026-12-21,
+/// `noise`, 7 runs), faults came from the first two runs only, and keeping the buffers
+/// up to 2²⁰ points (240 MB with the entries) lowered the system time by about 20 ms a run
+/// (1 % of one) while the run times stayed within this host's noise.
 const SPARE_POSITIONS_MAX: usize = 1 << 17;
 
 /// The kept buffers (empty ones when another run holds them or none were kept).

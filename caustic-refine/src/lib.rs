@@ -241,9 +241,11 @@ pub fn by_name(name: &str) -> Result<Box<dyn Refiner + Send + Sync>, RefineError
 /// it returns Alg. 2's argmax at every step is in the source (`fcp.rs`). The initial
 /// nearest-neighbour pass runs on rayon; the result does not depend on the thread count.
 ///
-/// Memory: 64 bytes a distinct source position for the candidates, which a run leaves to the
-/// next (up to 2²⁰ positions, 64 MiB, for the whole process): refinement runs again every
-/// blended iteration, and a fresh arena costs its page faults. Results never depend on it.
+/// Memory: about 240 bytes a point (64 a distinct source position for the candidates, the
+/// rest for the two sets' positions and the kd-tree). A run leaves its buffers to the next,
+/// for the whole process: the candidates of up to 2²⁰ positions (64 MiB), the rest of runs
+/// of up to 2¹⁷ points (23 MiB). Refinement runs again every blended iteration, and fresh
+/// buffers cost their page faults. Results never depend on them.
 ///
 /// ```
 /// use caustic_refine::{FarthestClosest, Refiner};

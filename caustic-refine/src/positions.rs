@@ -151,11 +151,13 @@ pub(crate) fn morton_order(points: &[Point]) -> Vec<u32> {
 impl Positions {
     /// Group `points` (finite, at most u32::MAX − 1 of them) into distinct positions.
     pub fn new(points: &[Point]) -> Positions {
-        Positions::new_in(points, PosBufs::default())
+        Positions::new_in(points, PosBufs::default(), false)
     }
 
-    /// [`new`](Self::new) in the buffers `bufs` (their contents are discarded).
-    pub fn new_in(points: &[Point], bufs: PosBufs) -> Positions {
+    /// [`new`](Self::new) in the buffers `bufs` (their contents are discarded); the sort's
+    /// buffers are kept for [`into_bufs`](Self::into_bufs) when `keep_sort`, else freed
+    /// as soon as the positions are built.
+    pub fn new_in(points: &[Point], bufs: PosBufs, keep_sort: bool) -> Positions {
         let PosBufs {
             mut xy,
             mut code,
@@ -224,12 +226,17 @@ impl Positions {
             idx.push(k);
         }
         start.push(idx.len() as u32);
+        let sort = if keep_sort {
+            [keys, tmp]
+        } else {
+            Default::default()
+        };
         Positions {
             xy,
             code,
             start,
             idx,
-            sort: [keys, tmp],
+            sort,
         }
     }
 
