@@ -1018,6 +1018,10 @@ fn lap_step(
 /// for about 10 % more time on the bench instance (and E 0.332085 instead of 0.332092).
 /// Above, the finer warm start takes FW closer to its fixed point, which saves swaps that
 /// cost O(m²) each.
+/// The warm auctions take 0.6–2.5 ms each at m = 300 here. An exact JV warm-started from the
+/// previous step's prices instead (the cost matrix has changed by then, so many rows go
+/// through augmentation) made the whole assignment 3× slower (2026-12-21: 110.8 against
+/// 38.4 ms, same energy).
 const LAP_EPS_SMALL: (f64, f64) = (3e-3, 1e-4);
 const LAP_EPS_LARGE: (f64, f64) = (1e-3, 1e-4);
 
