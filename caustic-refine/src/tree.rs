@@ -27,7 +27,9 @@ use rayon::prelude::*;
 
 use crate::Point;
 
-/// Points per leaf (at most, unless more share one Morton code and position run).
+/// Points per leaf (at most, unless more share one Morton code and position run). 16 measured
+/// the same (2026-12-21, cachegrind, 1 thread, `fcp_noise` 7,060 × 20 and 100k × 2 runs with
+/// input generation: instructions +0.6 / +0.7 %, D1 misses −2.8 / −2.4 %; times within noise).
 const LEAF: usize = 8;
 /// Batches of fewer queries run on the calling thread.
 const PAR_MIN: usize = 2048;
