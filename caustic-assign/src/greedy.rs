@@ -84,9 +84,10 @@ const ROW_BLOCK: usize = 32;
 
 /// The default optimizer of E (see the module documentation for the algorithm).
 ///
-/// Memory: a few m×m f64 matrices while it runs. Up to m = 1024 they are kept afterwards
-/// (at most 64 MiB for the whole process) and reused by the next assignment, which saves
-/// their page faults (about a tenth of the time at m = 300); results never depend on it.
+/// Memory: a few m×m f64 and f32 matrices while it runs. Up to m = 1024 they are kept
+/// afterwards (at most 64 MiB of f64 and 32 MiB of f32 for the whole process) and reused by
+/// the next assignment, which saves their page faults (about a tenth of the time at
+/// m = 300); results never depend on it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Greedy {
     params: EnergyParams,
