@@ -851,6 +851,11 @@ fn award(
     }
 }
 
+/// Each ε phase starts from an empty assignment. Keeping instead the pairs that already meet
+/// the new ε's complementary slackness (valid: prices only rise within a phase) cost one f64
+/// row scan per row per phase and saved no time (2026-12-21, `greedy_profile` n = 300, three
+/// interleaved pairs of 21 runs: 38.9 / 41.7 / 41.1 ms without, 39.3 / 43.4 / 43.8 with; the
+/// same energy).
 #[inline(always)]
 fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) {
     let Auction {
