@@ -147,7 +147,10 @@ impl Greedy {
         self
     }
 
-    /// Points whose targets one round shuffles (default: a third of m, at least 8).
+    /// Points whose targets one round shuffles (default: a third of m, at least 8). A
+    /// quarter measured 4–13 % faster at n = 300 with the bench instance's energy, but mixed
+    /// on fresh pairs (`fgw_quality`, 2026-12-21: above POT FGW in 9 and 8 of 64 instead of
+    /// 8 and 9, worst +4.0·10⁻² instead of +7.8·10⁻³ relative).
     pub fn neighbourhood(mut self, k: usize) -> Self {
         self.neighbourhood = Some(k.max(2));
         self
