@@ -59,7 +59,9 @@
 //! the loop terminates, and an entry is re-queried only when its bound would otherwise win.
 //! Before the query, a live target we already know (the group's own position, or one of the
 //! entry's cached nearest) may give a smaller bound, which is re-inserted instead (a
-//! "tightening", cheaper than a tree search).
+//! "tightening", cheaper than a tree search). (Blend bench inputs, 100k: with every such
+//! bound queried instead, 1.01M tree queries instead of 449k and 769–881 ms against
+//! 544–628 ms a run; 2026-12-21, two interleaved pairs of 5 runs.)
 //!
 //! The popped entry is held *in hand* while it is being resolved: the groups' tops then
 //! stand for every other entry, so the entry is the highest of all exactly when its new
