@@ -39,7 +39,10 @@ pub(crate) const DEAD: u32 = u32::MAX;
 const LEAF_BIT: u32 = 1 << 31;
 
 /// An inner node holds what a query needs about *both* children, so a visit reads one
-/// record (80 bytes) and decides the order and pruning of both subtrees.
+/// record (88 bytes) and decides the order and pruning of both subtrees; a climb from a
+/// leaf reads its parent link there too. (The links in an array of their own, before:
+/// cachegrind, 1 thread, 1.8 / 2.0 % more instructions on `noise` at 7,060 × 20 / 100k × 2
+/// runs, 1.0 % on one blend-input run, D1 misses within 1 %; 2026-12-21.)
 #[derive(Debug, Clone, Copy)]
 struct Inner {
     /// Tight bounds of each child's live points: [min x, min y, max x, max y].
@@ -49,6 +52,8 @@ struct Inner {
     key: [u32; 2],
     /// Child references (`LEAF_BIT | leaf` or an inner index).
     child: [u32; 2],
+    /// `(parent inner index << 1) | side`; NIL at the root.
+    up: u32,
 }
 
 const EMPTY_BB: [f64; 4] = [
@@ -179,8 +184,6 @@ pub(crate) struct Tree {
     /// The root reference and its key bound.
     root: u32,
     root_key: u32,
-    /// `(parent inner index << 1) | side` for each inner node; NIL at the root.
-    inner_up: Vec<u32>,
 }
 
 const NIL: u32 = u32::MAX;
@@ -191,7 +194,6 @@ pub(crate) struct TreeBufs {
     slots: Vec<Slot>,
     inner: Vec<Inner>,
     leaves: Vec<Leaf>,
-    inner_up: Vec<u32>,
 }
 
 impl TreeBufs {
@@ -201,7 +203,6 @@ impl TreeBufs {
             slots: Vec::new(),
             inner: Vec::new(),
             leaves: Vec::new(),
-            inner_up: Vec::new(),
         }
     }
 
@@ -230,7 +231,6 @@ impl Tree {
             mut slots,
             inner: mut inner_buf,
             leaves: mut leaf_buf,
-            mut inner_up,
         } = bufs;
         slots.clear();
         slots.extend(points.iter().enumerate().map(|(k, p)| Slot {
@@ -243,15 +243,12 @@ impl Tree {
         inner_buf.reserve(leaves);
         leaf_buf.clear();
         leaf_buf.reserve(leaves);
-        inner_up.clear();
-        inner_up.reserve(leaves);
         let mut t = Tree {
             slots,
             inner: inner_buf,
             leaves: leaf_buf,
             root: NIL,
             root_key: DEAD,
-            inner_up,
         };
         let (r, _, key) = t.build(codes, 0, n, NIL);
         t.root = r;
@@ -265,7 +262,6 @@ impl Tree {
             slots: self.slots,
             inner: self.inner,
             leaves: self.leaves,
-            inner_up: self.inner_up,
         }
     }
 
@@ -301,14 +297,15 @@ impl Tree {
             bb: [EMPTY_BB; 2],
             key: [DEAD; 2],
             child: [NIL; 2],
+            up,
         });
-        self.inner_up.push(up);
         let l = self.build(codes, lo, mid, k << 1);
         let r = self.build(codes, mid, hi, (k << 1) | 1);
         self.inner[k as usize] = Inner {
             bb: [l.1, r.1],
             key: [l.2, r.2],
             child: [l.0, r.0],
+            up,
         };
         (k, union(l.1, r.1), l.2.min(r.2))
     }
@@ -398,7 +395,7 @@ impl Tree {
             if s.admits(box_d2(&n.bb[o], q[0], q[1]), n.key[o]) {
                 self.descend(n.child[o], &mut s, scratch);
             }
-            up = self.inner_up[k];
+            up = n.up;
         }
         s.result()
     }
@@ -592,7 +589,7 @@ impl Tree {
             n.key[side] = mk;
             bb = union(n.bb[0], n.bb[1]);
             mk = n.key[0].min(n.key[1]);
-            up = self.inner_up[k];
+            up = n.up;
         }
         self.root_key = mk;
     }
