@@ -84,7 +84,7 @@ use std::sync::Mutex;
 use crate::heap::{Entry, GlobalQueue, Groups, NEAR_K, NIL, Prio};
 use crate::positions::{PosBufs, Positions};
 use crate::prefetch::Prefetch;
-use crate::tree::{Scratch, Tree, TreeBufs, dist2};
+use crate::tree::{Scratch, Tree, TreeBufs, dist2, fmax};
 use crate::{Point, RefineError, validate_bijective};
 
 /// Targets found by a re-query (the initial pass finds `NEAR_K`). Re-queried entries sit
@@ -169,7 +169,7 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     let scale = from
         .iter()
         .chain(to)
-        .fold(0.0f64, |s, p| s.max(p[0].abs()).max(p[1].abs()))
+        .fold(0.0f64, |s, p| fmax(fmax(s, p[0].abs()), p[1].abs()))
         .max(1e-280);
     let q = 2f64.powi(scale.log2().ceil() as i32 - 40);
     let inv_q = 1.0 / q;

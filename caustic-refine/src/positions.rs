@@ -6,6 +6,7 @@
 //! cost one entry, not a cascade of 10k equal-keyed re-queries.
 
 use crate::Point;
+use crate::tree::{fmax, fmin};
 
 /// Distinct positions of a point set in Morton (Z-curve) order, each with its original indices.
 #[derive(Debug, Clone)]
@@ -126,8 +127,8 @@ pub(crate) fn morton_order(points: &[Point]) -> Vec<u32> {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in points {
         for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
+            lo[d] = fmin(lo[d], p[d]);
+            hi[d] = fmax(hi[d], p[d]);
         }
     }
     let w = (hi[0] - lo[0]).max(hi[1] - lo[1]);
@@ -168,8 +169,8 @@ impl Positions {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in points {
             for d in 0..2 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
+                lo[d] = fmin(lo[d], p[d]);
+                hi[d] = fmax(hi[d], p[d]);
             }
         }
         // One scale for both axes: Morton cells are squares, so splitting at a code bit is a

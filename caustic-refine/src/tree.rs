@@ -63,20 +63,27 @@ const EMPTY_BB: [f64; 4] = [
     f64::NEG_INFINITY,
 ];
 
+/// The smallest box holding both (bounds are never NaN: points are finite, empty boxes ±∞).
 #[inline]
 fn union(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     [
-        a[0].min(b[0]),
-        a[1].min(b[1]),
-        a[2].max(b[2]),
-        a[3].max(b[3]),
+        fmin(a[0], b[0]),
+        fmin(a[1], b[1]),
+        fmax(a[2], b[2]),
+        fmax(a[3], b[3]),
     ]
 }
 
 /// max of two non-NaN values (one `maxsd`; `f64::max` also handles NaN).
 #[inline(always)]
-fn fmax(a: f64, b: f64) -> f64 {
+pub(crate) fn fmax(a: f64, b: f64) -> f64 {
     if a > b { a } else { b }
+}
+
+/// min of two non-NaN values (one `minsd`, see [`fmax`]).
+#[inline(always)]
+pub(crate) fn fmin(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
 }
 
 /// Squared distance from `q` to the box (0 inside).
