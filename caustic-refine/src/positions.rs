@@ -63,17 +63,37 @@ fn ordered_bits(v: f64) -> u64 {
     if b >> 63 == 1 { !b } else { b | (1 << 63) }
 }
 
-/// Interleave the low 21 bits of `x` and `y` (x in the even bits).
+/// `d · scale` truncated to an integer, for offsets `d` ≥ 0 from the box's low corner and
+/// `scale` = (2²¹ − 1) / box width, so the value is below 2²¹ (NaN, from an infinite width,
+/// gives 0). Through u32: its saturating conversion is a shorter instruction sequence
+/// than u64's and gives the same value in this range.
+#[inline(always)]
+fn quantize(d: f64, scale: f64) -> u64 {
+    u64::from((d * scale) as u32)
+}
+
+/// The bits of a byte spread to the even bits of 16 (bit i → bit 2i).
+const SPREAD8: [u16; 256] = {
+    let mut t = [0u16; 256];
+    let mut b = 0;
+    while b < 256 {
+        let mut i = 0;
+        while i < 8 {
+            t[b] |= (((b >> i) & 1) << (2 * i)) as u16;
+            i += 1;
+        }
+        b += 1;
+    }
+    t
+};
+
+/// Interleave the low 21 bits of `x` and `y` (x in the even bits), a byte at a time by
+/// [`SPREAD8`] (fewer instructions than the five mask-and-shift steps; the same codes).
 #[inline]
 fn morton(x: u64, y: u64) -> u64 {
-    fn spread(mut v: u64) -> u64 {
-        v &= 0x1f_ffff;
-        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
-        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
-        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
-        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
-        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
-        v
+    fn spread(v: u64) -> u64 {
+        let t = |s: u32| u64::from(SPREAD8[((v >> s) & 0xff) as usize]) << (2 * s);
+        t(0) | t(8) | (u64::from(SPREAD8[((v >> 16) & 0x1f) as usize]) << 32)
     }
     spread(x) | (spread(y) << 1)
 }
@@ -141,8 +161,7 @@ pub(crate) fn morton_order(points: &[Point]) -> Vec<u32> {
         .iter()
         .enumerate()
         .map(|(k, p)| {
-            let qx = ((p[0] - lo[0]) * scale) as u64;
-            let qy = ((p[1] - lo[1]) * scale) as u64;
+            let (qx, qy) = (quantize(p[0] - lo[0], scale), quantize(p[1] - lo[1], scale));
             (morton(qx, qy), k as u32)
         })
         .collect();
@@ -183,8 +202,7 @@ impl Positions {
         };
         keys.clear();
         keys.extend(points.iter().enumerate().map(|(k, p)| {
-            let qx = ((p[0] - lo[0]) * scale) as u64;
-            let qy = ((p[1] - lo[1]) * scale) as u64;
+            let (qx, qy) = (quantize(p[0] - lo[0], scale), quantize(p[1] - lo[1], scale));
             (morton(qx, qy), k as u32)
         }));
         radix_sort_in(&mut keys, &mut tmp);
@@ -296,6 +314,20 @@ mod tests {
         assert_eq!(morton(0b11, 0), 0b101);
         assert_eq!(morton(0, 0b11), 0b1010);
         assert_eq!(morton((1 << 21) - 1, (1 << 21) - 1), (1 << 42) - 1);
+        // the table equals bit-by-bit interleaving
+        let slow = |x: u64, y: u64| {
+            (0..21).fold(0u64, |c, i| {
+                c | ((x >> i) & 1) << (2 * i) | ((y >> i) & 1) << (2 * i + 1)
+            })
+        };
+        let mut r = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..10_000 {
+            r ^= r << 13;
+            r ^= r >> 7;
+            r ^= r << 17;
+            let (x, y) = (r & 0x1f_ffff, (r >> 21) & 0x1f_ffff);
+            assert_eq!(morton(x, y), slow(x, y), "{x} {y}");
+        }
         let a: Vec<(u64, u32)> = (0..5000u32)
             .map(|k| ((k as u64 * 2_654_435_761) % (1 << 42), k))
             .collect();
