@@ -133,12 +133,13 @@ impl<const K: usize> Knn<K> {
     /// than the K-th best. Empty subtrees (distance +∞, key DEAD) never pass.
     #[inline(always)]
     fn admits(&self, d: f64, k: u32) -> bool {
-        d < self.d2[K - 1] || (d == self.d2[K - 1] && k < self.key[K - 1])
+        // `<=` first: most tests fail it, and then on one comparison
+        d <= self.d2[K - 1] && (d < self.d2[K - 1] || k < self.key[K - 1])
     }
 
     #[inline(always)]
     fn offer(&mut self, d: f64, key: u32, slot: u32) {
-        if d < self.d2[K - 1] || (d == self.d2[K - 1] && key < self.key[K - 1]) {
+        if self.admits(d, key) {
             let mut j = K - 1;
             while j > 0 && (d < self.d2[j - 1] || (d == self.d2[j - 1] && key < self.key[j - 1])) {
                 self.d2[j] = self.d2[j - 1];
