@@ -50,7 +50,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::energy::{cross_distance_into, delta_energy, diff_dot, distance_matrix_into};
-use crate::lap::{auction_bounded, min_max, solve_dense, solve_dense_warm};
+use crate::lap::{Bounds8, auction_bounded, min_max, solve_dense, solve_dense_warm};
 use crate::paper_greedy::ACCEPT_TOL;
 use crate::{AssignError, Assigner, Assignment, EnergyParams, Norm, PaperGreedy, Point, info_for};
 
@@ -807,16 +807,12 @@ impl<'a> Search<'a> {
             .into_par_iter()
             .zip(tri_rows(&self.dl, m))
             .enumerate()
-            .map(|(u, (dfrow, dlrow))| {
-                let mut best = (f64::INFINITY, u, u);
-                for (w, (&df, &dl)) in dfrow.iter().zip(dlrow).enumerate() {
-                    let sc = wf * df + wl * dl;
-                    if sc < best.0 {
-                        best = (sc, u, u + 1 + w);
-                    }
-                }
-                best
-            })
+            .map(
+                |(u, (dfrow, dlrow))| match row_argmin(dfrow, dlrow, |df, dl| wf * df + wl * dl) {
+                    Some((sc, w)) => (sc, u, u + 1 + w),
+                    None => (f64::INFINITY, u, u),
+                },
+            )
             .reduce(|| (f64::INFINITY, usize::MAX, usize::MAX), min_pair)
     }
 
@@ -829,14 +825,19 @@ impl<'a> Search<'a> {
             .zip(tri_rows(&self.dl, m))
             .enumerate()
             .map(|(u, (dfrow, dlrow))| {
-                let mut best = (f64::INFINITY, u, u);
-                for (w, (&df, &dl)) in dfrow.iter().zip(dlrow).enumerate() {
-                    let sc = delta_energy(&params, f, df, dl, m);
-                    if sc < best.0 {
-                        best = (sc, u, u + 1 + w);
+                let best = match params.norm {
+                    // the norm chosen outside the loop, so that each body is branch-free
+                    Norm::Squared => {
+                        row_argmin(dfrow, dlrow, |df, dl| delta_energy(&params, f, df, dl, m))
                     }
+                    Norm::Frobenius => {
+                        row_argmin(dfrow, dlrow, |df, dl| delta_energy(&params, f, df, dl, m))
+                    }
+                };
+                match best {
+                    Some((sc, w)) => (sc, u, u + 1 + w),
+                    None => (f64::INFINITY, u, u),
                 }
-                best
             })
             .reduce(|| (f64::INFINITY, usize::MAX, usize::MAX), min_pair)
     }
@@ -867,6 +868,45 @@ impl<'a> Search<'a> {
             steps += 1;
         }
     }
+}
+
+/// The lowest `score(df[w], dl[w])` below +∞ and its first position w, as a sequential scan
+/// with a strict `<` finds it, but in eight independent lanes of plain selects, so that the
+/// compiler vectorizes the scores (the exact ΔE's square roots among them): lane k keeps its
+/// first minimum, and the lanes merge to the lowest value, ties to the lowest position,
+/// which is the first minimum of the row. NaN scores never win, as in the scan.
+#[inline(always)]
+fn row_argmin(df: &[f64], dl: &[f64], score: impl Fn(f64, f64) -> f64) -> Option<(f64, usize)> {
+    const L: usize = 8;
+    let mut bv = [f64::INFINITY; L];
+    let mut bi = [usize::MAX; L];
+    let n = df.len().min(dl.len());
+    let body = n - n % L;
+    for (c, (fc, lc)) in df[..body]
+        .chunks_exact(L)
+        .zip(dl[..body].chunks_exact(L))
+        .enumerate()
+    {
+        for k in 0..L {
+            let sc = score(fc[k], lc[k]);
+            let better = sc < bv[k];
+            bv[k] = if better { sc } else { bv[k] };
+            bi[k] = if better { c * L + k } else { bi[k] };
+        }
+    }
+    let mut best: Option<(f64, usize)> = None;
+    for k in 0..L {
+        if bi[k] != usize::MAX && best.is_none_or(|(v, i)| bv[k] < v || (bv[k] == v && bi[k] < i)) {
+            best = Some((bv[k], bi[k]));
+        }
+    }
+    for w in body..n {
+        let sc = score(df[w], dl[w]);
+        if sc < best.map_or(f64::INFINITY, |b| b.0) {
+            best = Some((sc, w));
+        }
+    }
+    best
 }
 
 /// Index of pair (u, v), u < v, in an upper triangle packed row by row: row u holds
@@ -1081,19 +1121,25 @@ fn frank_wolfe<'a>(
             Norm::Frobenius => break,
         };
         // the cost bounds in the same pass (the LAP needs them), in 8 lanes as `min_max`
-        let mut lo = [f64::INFINITY; 8];
-        let mut hi = [f64::NEG_INFINITY; 8];
-        for (ch, (gch, cch)) in cost.chunks_mut(8).zip(r.g.chunks(8).zip(pb.c.chunks(8))) {
-            for (k, ((ck, &gk), &cc)) in ch.iter_mut().zip(gch).zip(cch).enumerate() {
-                *ck = -4.0 * w * gk + params.beta * cc;
-                lo[k] = lo[k].min(*ck);
-                hi[k] = hi[k].max(*ck);
+        let mut acc = Bounds8::new();
+        let (a, b) = (-4.0 * w, params.beta);
+        let mut cch = cost.chunks_exact_mut(8);
+        let mut gch = r.g.chunks_exact(8);
+        let mut pch = pb.c.chunks_exact(8);
+        for ((ck, gk), pk) in (&mut cch).zip(&mut gch).zip(&mut pch) {
+            let mut v = [0.0; 8];
+            for k in 0..8 {
+                v[k] = a * gk[k] + b * pk[k];
             }
+            ck.copy_from_slice(&v);
+            acc.add(&v);
         }
-        let bounds = (
-            lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
-            hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)),
-        );
+        let (ct, gt, pt) = (cch.into_remainder(), gch.remainder(), pch.remainder());
+        for ((ck, &gk), &pk) in ct.iter_mut().zip(gt).zip(pt) {
+            *ck = a * gk + b * pk;
+        }
+        acc.add_partial(ct);
+        let bounds = acc.finish();
         let (mut next, p) = lap_step(&cost, bounds, m, r.prices.take());
         r.laps += 1;
         let (mut fn_, mut ln) = pb.terms(&next);

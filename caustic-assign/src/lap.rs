@@ -94,25 +94,55 @@ pub fn solve_dense_warm(
 /// a single running min is a chain of dependent operations, several times slower on the
 /// m² entries of a cost matrix. The order does not matter to the result.
 pub(crate) fn min_max(x: &[f64]) -> (f64, f64) {
-    const W: usize = 8;
-    let mut lo = [f64::INFINITY; W];
-    let mut hi = [f64::NEG_INFINITY; W];
-    let chunks = x.chunks_exact(W);
+    let mut acc = Bounds8::new();
+    let chunks = x.chunks_exact(8);
     let rest = chunks.remainder();
     for ch in chunks {
-        for k in 0..W {
-            lo[k] = lo[k].min(ch[k]);
-            hi[k] = hi[k].max(ch[k]);
+        acc.add(ch.try_into().expect("chunks of 8"));
+    }
+    acc.add_partial(rest);
+    acc.finish()
+}
+
+/// Running (min, max) in eight lanes. Plain comparisons rather than [`f64::min`]/`max`:
+/// the lanes start at ±∞ and a NaN compares false, so a NaN is skipped exactly as those
+/// skip it, while the compiler turns the comparisons into vector min/max instructions
+/// (with `f64::min`'s NaN handling the loop stayed scalar: 8 instructions an entry, ~19 %
+/// of `greedy`'s samples at m = 300 in Frank–Wolfe's cost fill, 2026-12-21).
+#[derive(Clone, Copy)]
+pub(crate) struct Bounds8 {
+    lo: [f64; 8],
+    hi: [f64; 8],
+}
+
+impl Bounds8 {
+    pub(crate) fn new() -> Self {
+        Self {
+            lo: [f64::INFINITY; 8],
+            hi: [f64::NEG_INFINITY; 8],
         }
     }
-    for (k, &v) in rest.iter().enumerate() {
-        lo[k] = lo[k].min(v);
-        hi[k] = hi[k].max(v);
+
+    #[inline(always)]
+    pub(crate) fn add(&mut self, v: &[f64; 8]) {
+        self.add_partial(v);
     }
-    (
-        lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
-        hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)),
-    )
+
+    /// Up to eight values, value k into lane k.
+    #[inline(always)]
+    pub(crate) fn add_partial(&mut self, v: &[f64]) {
+        for ((lo, hi), &x) in self.lo.iter_mut().zip(&mut self.hi).zip(v) {
+            *lo = if x < *lo { x } else { *lo };
+            *hi = if x > *hi { x } else { *hi };
+        }
+    }
+
+    pub(crate) fn finish(&self) -> (f64, f64) {
+        (
+            self.lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
+            self.hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)),
+        )
+    }
 }
 
 fn check_dense(cost: &[f64], n: usize) -> Result<(), AssignError> {
