@@ -480,8 +480,10 @@ trait Lane<S: Simd>: Copy + PartialOrd + std::ops::Add<Output = Self> + Into<f64
     fn of_index(k: usize) -> Self;
     fn split(x: &[Self]) -> (&[Self::V], &[Self]);
     fn splat(simd: S, x: Self) -> Self::V;
-    fn load(simd: S, x: &[Self]) -> Self::V;
-    fn store(simd: S, x: &mut [Self], v: Self::V);
+    /// The first `LANES` values as a vector (a plain load: pulp's partial loads are calls).
+    fn load(x: &[Self]) -> Self::V;
+    /// `v` into the first `LANES` values.
+    fn store(x: &mut [Self], v: Self::V);
     fn v_add(simd: S, a: Self::V, b: Self::V) -> Self::V;
     fn v_min(simd: S, a: Self::V, b: Self::V) -> Self::V;
     fn v_max(simd: S, a: Self::V, b: Self::V) -> Self::V;
@@ -493,8 +495,8 @@ trait Lane<S: Simd>: Copy + PartialOrd + std::ops::Add<Output = Self> + Into<f64
 }
 
 macro_rules! lane {
-    ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $splat:ident, $load:ident,
-     $store:ident, $add:ident, $min:ident, $max:ident, $lt:ident, $eq:ident, $or:ident,
+    ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $splat:ident, $split_mut:ident,
+     $add:ident, $min:ident, $max:ident, $lt:ident, $eq:ident, $or:ident,
      $and:ident, $select:ident) => {
         impl<S: Simd> Lane<S> for $t {
             type V = S::$v;
@@ -514,12 +516,12 @@ macro_rules! lane {
                 simd.$splat(x)
             }
             #[inline(always)]
-            fn load(simd: S, x: &[Self]) -> Self::V {
-                simd.$load(x)
+            fn load(x: &[Self]) -> Self::V {
+                S::$split(x).0[0]
             }
             #[inline(always)]
-            fn store(simd: S, x: &mut [Self], v: Self::V) {
-                simd.$store(x, v)
+            fn store(x: &mut [Self], v: Self::V) {
+                S::$split_mut(x).0[0] = v;
             }
             #[inline(always)]
             fn v_add(simd: S, a: Self::V, b: Self::V) -> Self::V {
@@ -564,8 +566,7 @@ lane!(
     F64_LANES,
     as_simd_f64s,
     splat_f64s,
-    partial_load_f64s,
-    partial_store_f64s,
+    as_mut_simd_f64s,
     add_f64s,
     min_f64s,
     max_f64s,
@@ -582,8 +583,7 @@ lane!(
     F32_LANES,
     as_simd_f32s,
     splat_f32s,
-    partial_load_f32s,
-    partial_store_f32s,
+    as_mut_simd_f32s,
     add_f32s,
     min_f32s,
     max_f32s,
@@ -656,7 +656,7 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
         for (l, x) in lane_j.iter_mut().enumerate().take(lanes) {
             *x = T::of_index(c * lanes + l);
         }
-        *v = T::load(simd, &lane_j[..lanes]);
+        *v = T::load(&lane_j[..lanes]);
     }
     let step = T::splat(simd, T::of_index(CHAINS * lanes));
     #[inline(always)]
@@ -714,9 +714,9 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
     let mut a1 = [T::INF; MAX_LANES];
     let mut a2 = [T::INF; MAX_LANES];
     let mut ai = [T::of_index(0); MAX_LANES];
-    T::store(simd, &mut a1[..lanes], w1[0]);
-    T::store(simd, &mut a2[..lanes], w2[0]);
-    T::store(simd, &mut ai[..lanes], idx[0]);
+    T::store(&mut a1[..lanes], w1[0]);
+    T::store(&mut a2[..lanes], w2[0]);
+    T::store(&mut ai[..lanes], idx[0]);
     // best lane: lowest value, then lowest column
     let mut b = 0;
     for l in 1..lanes {
