@@ -75,7 +75,12 @@ const PAPER_START_MAX: usize = 128;
 /// and it rarely ends in the better basin (never on the bench instance); capped, it still
 /// finds the basins that the m = 300 fixtures need and the kicks repair the rest. At
 /// m = 150 a fixture needs 8 or more steps, cheap there, so smaller sizes run it out.
-const CENTRALITY_FW_STEPS: usize = 6;
+/// Capped, the run also takes the LAP start's LAP, so that both sides of the starts end
+/// together (the other side: the barycenter LAP and about 6 more). 5 steps and the LAP
+/// there, rather than 6 and the LAP beside the FGW path, left `fgw_quality` sets 1 / 2 at
+/// 8 / 9 of 64 above POT FGW with the same medians, and the bench instance's energy
+/// (0.332085); its starts ended about 1.3 ms sooner, of about 13 (2026-12-21).
+const CENTRALITY_FW_STEPS: usize = 5;
 const CENTRALITY_CAP_FROM: usize = 200;
 
 /// Rows per block in the parallel matrix products: fixed, so results do not depend on the
@@ -1316,7 +1321,7 @@ impl Assigner for Greedy {
             // and FW converges in a few steps; no exact confirmation, it is only a start),
             // then continued on the true energy; it ends in a different basin, sometimes a
             // better one (the bench's n = 300 instance). The LAP of the LAP start goes beside
-            // (b), the shorter. Only the better of the two goes on to the swap search (the
+            // the shorter: (a) when capped, else (b). Only the better of the two goes on to the swap search (the
             // kicks start from it): a second O(m²) build and descent bought nothing.
             // Measured and not kept (`fgw_quality` sets 1 and 2, 2026-12-21): for the
             // Frobenius norm, a second squared run from the barycenter with POT's reweighted
@@ -1352,11 +1357,15 @@ impl Assigner for Greedy {
             } else {
                 usize::MAX
             };
-            let (x, (y, l)) = rayon::join(
-                || relax(centrality_match(&da, &db, m), None, None, cent_cap),
-                || (fgw_path(), lap_candidate()),
+            let capped = cent_cap != usize::MAX;
+            let ((x, lx), (y, ly)) = rayon::join(
+                || {
+                    let x = relax(centrality_match(&da, &db, m), None, None, cent_cap);
+                    (x, capped.then(lap_candidate))
+                },
+                || (fgw_path(), (!capped).then(lap_candidate)),
             );
-            lap = Some(l?);
+            lap = lx.or(ly).transpose()?;
             iterations += x.laps + y.laps;
             let (s, k) = search(if y.e < x.e { y } else { x });
             iterations += k;
