@@ -64,7 +64,10 @@ const KICKS_PER_BATCH: usize = 2;
 /// Frank–Wolfe steps that repair a kick before the swap search. More bought nothing: the
 /// same energies on the n = 200 and 300 bench instances, every fixture test passing and
 /// 100 % recovery; the time saved at n = 300 (one run: 92 → 69 ms) is within this
-/// machine's noise in criterion.
+/// machine's noise in criterion. Restricted to the kicked rows and the columns they hold (a
+/// LAP of that m/3 block a step, the rest of σ fixed): n = 300 about 22 → 18 ms, but the
+/// repair mostly undid the kick: `fgw_quality` sets 1 / 2 above POT FGW in 13 / 13 of 64
+/// (worst +4.1 % / +0.94 %), about what no kicks give, against 8 / 9 (2026-12-21).
 const KICK_FW_STEPS: usize = 3;
 
 /// Up to this size, cheap there, the barycenter start and the paper's Alg. 1 are also run.
