@@ -140,15 +140,42 @@ pub fn distance_matrix(points: &[Point]) -> Vec<f64> {
     d
 }
 
-/// [`distance_matrix`] written into `d` (m² values, any prior contents).
+/// [`distance_matrix`] written into `d` (m² values, any prior contents): the upper triangle
+/// row by row, then mirrored.
 pub(crate) fn distance_matrix_into(points: &[Point], d: &mut [f64]) {
     let m = points.len();
     for i in 0..m {
         d[i * m + i] = 0.0;
-        for j in (i + 1)..m {
-            let v = dist(points[i], points[j]);
-            d[i * m + j] = v;
-            d[j * m + i] = v;
+        dist_row(
+            points[i],
+            &points[i + 1..],
+            &mut d[i * m + i + 1..(i + 1) * m],
+        );
+    }
+    for i in 1..m {
+        for j in 0..i {
+            d[i * m + j] = d[j * m + i];
+        }
+    }
+}
+
+/// `out[k] = dist(p, qs[k])`, bit for bit: the squares and roots in one branch-free pass
+/// (which vectorizes: `dist`'s range test per value kept the loop scalar, about 1.4 ms of
+/// `greedy`'s set-up at n = 300), then the row again through `dist` in the rare case that a
+/// square fell outside its fast range.
+#[inline]
+fn dist_row(p: Point, qs: &[Point], out: &mut [f64]) {
+    let mut slow = false;
+    for (o, q) in out.iter_mut().zip(qs) {
+        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+        let s = dx * dx + dy * dy;
+        // the negation of `dist`'s range test (NaN included)
+        slow |= !(1e-290..1e300).contains(&s);
+        *o = s.sqrt();
+    }
+    if slow {
+        for (o, &q) in out.iter_mut().zip(qs) {
+            *o = dist(p, q);
         }
     }
 }
@@ -163,9 +190,7 @@ pub fn cross_distance(a: &[Point], b: &[Point]) -> Vec<f64> {
 /// [`cross_distance`] written into `c` (|A|·|B| values, any prior contents).
 pub(crate) fn cross_distance_into(a: &[Point], b: &[Point], c: &mut [f64]) {
     for (row, &p) in c.chunks_exact_mut(b.len().max(1)).zip(a) {
-        for (x, &q) in row.iter_mut().zip(b) {
-            *x = dist(p, q);
-        }
+        dist_row(p, b, row);
     }
 }
 
@@ -509,6 +534,49 @@ impl SwapEnergy {
         }
         for k in 0..m {
             self.p.swap(k * m + r, k * m + s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrices_equal_pointwise_dist_bit_for_bit() {
+        // ordinary points, and rows whose squares fall outside `dist`'s fast range (equal
+        // points, differences near 1e-160, 1e-150 and 1e150), where the row takes the
+        // slow path (below ~1e-154 the fast square loses bits to underflow)
+        let mut s = 17u64;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 2_000_001) as f64 / 1e6 - 1.0
+        };
+        let mut pts: Vec<Point> = (0..37).map(|_| [r(), r()]).collect();
+        pts.push(pts[3]);
+        pts.push([1e-150, -2e-150]);
+        pts.push([3e-150, 1e-150]);
+        pts.push([0.0, 0.0]);
+        pts.push([1.234e-160, 3.1e-161]);
+        pts.push([1e150, -1e150]);
+        pts.push([-1e150, 0.5]);
+        let m = pts.len();
+        let d = distance_matrix(&pts);
+        let c = cross_distance(&pts, &pts[5..]);
+        for i in 0..m {
+            for j in 0..m {
+                assert_eq!(
+                    d[i * m + j].to_bits(),
+                    dist(pts[i], pts[j]).to_bits(),
+                    "{i} {j}"
+                );
+            }
+            for j in 5..m {
+                let got = c[i * (m - 5) + j - 5];
+                assert_eq!(got.to_bits(), dist(pts[i], pts[j]).to_bits(), "{i} {j}");
+            }
         }
     }
 }

@@ -280,14 +280,29 @@ fn block_matmul<T: Scalar>(
 /// the operand of [`Precision::Single`] products, within f32's range whatever the scale
 /// of the coordinates.
 fn single(d: &[f64], out: &mut Vec<f32>) -> f64 {
-    let big = d.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    // the largest |d| in eight lanes of plain comparisons (distances: no NaN), which
+    // vectorize, where a fold of `f64::max` is one scalar chain
+    let mut lanes = [0.0f64; 8];
+    for ch in d.chunks(8) {
+        for (l, &x) in lanes.iter_mut().zip(ch) {
+            let a = x.abs();
+            *l = if a > *l { a } else { *l };
+        }
+    }
+    let big = lanes.iter().fold(0.0f64, |a, &x| a.max(x));
     let s = if big > 0.0 && big.is_finite() {
         2f64.powi(big.log2().ceil() as i32)
     } else {
         1.0
     };
     out.clear();
-    out.extend(d.iter().map(|&x| (x / s) as f32));
+    // x / s = x · (1/s) exactly for a power of two s whose reciprocal is finite
+    let inv = 1.0 / s;
+    if inv.is_finite() {
+        out.extend(d.iter().map(|&x| (x * inv) as f32));
+    } else {
+        out.extend(d.iter().map(|&x| (x / s) as f32));
+    }
     s
 }
 
