@@ -79,11 +79,13 @@ const PAPER_START_MAX: usize = 128;
 /// finds the basins that the m = 300 fixtures need and the kicks repair the rest. At
 /// m = 150 a fixture needs 8 or more steps, cheap there, so smaller sizes run it out.
 /// Capped, the run also takes the LAP start's LAP, so that both sides of the starts end
-/// together (the other side: the barycenter LAP and about 6 more). 5 steps and the LAP
-/// there, rather than 6 and the LAP beside the FGW path, left `fgw_quality` sets 1 / 2 at
-/// 8 / 9 of 64 above POT FGW with the same medians, and the bench instance's energy
-/// (0.332085); its starts ended about 1.3 ms sooner, of about 13 (2026-12-21).
-const CENTRALITY_FW_STEPS: usize = 5;
+/// together (the other side runs the barycenter LAP and about 6 more; with the LAP start's
+/// LAP there as well, that side ended about 1.3 ms after this one at n = 300). 5 steps
+/// instead of 6 saved about as much again and left `fgw_quality` and the bench instance's energy as they were,
+/// but moved the blend's subset assignments: the Fig. 8 test's C → S kNN preservation at
+/// t = 0.4 fell from 0.671 to 0.617 (LAP/EMD 0.593), under its asserted margin
+/// (2026-12-21).
+const CENTRALITY_FW_STEPS: usize = 6;
 const CENTRALITY_CAP_FROM: usize = 200;
 
 /// Rows per block in the parallel matrix products: fixed, so results do not depend on the
