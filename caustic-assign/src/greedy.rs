@@ -81,10 +81,10 @@ const PAPER_START_MAX: usize = 128;
 /// Capped, the run also takes the LAP start's LAP, so that both sides of the starts end
 /// together (the other side runs the barycenter LAP and about 6 more; with the LAP start's
 /// LAP there as well, that side ended about 1.3 ms after this one at n = 300). 5 steps
-/// instead of 6 saved about as much again and left `fgw_quality` and the bench instance's energy as they were,
-/// but moved the blend's subset assignments: the Fig. 8 test's C → S kNN preservation at
-/// t = 0.4 fell from 0.671 to 0.617 (LAP/EMD 0.593), under its asserted margin
-/// (2026-12-21).
+/// instead of 6 saved about as much again and left `fgw_quality` and the bench instance's
+/// energy as they were, but moved the blend's subset assignments: the Fig. 8 test's C → S
+/// kNN preservation at t = 0.4 fell from 0.671 to 0.617 (LAP/EMD 0.593), under its
+/// asserted margin (2026-12-21).
 const CENTRALITY_FW_STEPS: usize = 6;
 const CENTRALITY_CAP_FROM: usize = 200;
 
@@ -850,16 +850,7 @@ impl<'a> Search<'a> {
             .zip(tri_rows(&self.dl, m))
             .enumerate()
             .map(|(u, (dfrow, dlrow))| {
-                let best = match params.norm {
-                    // the norm chosen outside the loop, so that each body is branch-free
-                    Norm::Squared => {
-                        row_argmin(dfrow, dlrow, |df, dl| delta_energy(&params, f, df, dl, m))
-                    }
-                    Norm::Frobenius => {
-                        row_argmin(dfrow, dlrow, |df, dl| delta_energy(&params, f, df, dl, m))
-                    }
-                };
-                match best {
+                match row_argmin(dfrow, dlrow, |df, dl| delta_energy(&params, f, df, dl, m)) {
                     Some((sc, w)) => (sc, u, u + 1 + w),
                     None => (f64::INFINITY, u, u),
                 }
@@ -1163,7 +1154,7 @@ fn frank_wolfe<'a>(
         for ((ck, &gk), &pk) in ct.iter_mut().zip(gt).zip(pt) {
             *ck = a * gk + b * pk;
         }
-        acc.add_partial(ct);
+        acc.add(ct);
         let bounds = acc.finish();
         let (mut next, p) = lap_step(&cost, bounds, m, r.prices.take());
         r.laps += 1;
@@ -1341,8 +1332,9 @@ impl Assigner for Greedy {
             // and FW converges in a few steps; no exact confirmation, it is only a start),
             // then continued on the true energy; it ends in a different basin, sometimes a
             // better one (the bench's n = 300 instance). The LAP of the LAP start goes beside
-            // the shorter: (a) when capped, else (b). Only the better of the two goes on to the swap search (the
-            // kicks start from it): a second O(m²) build and descent bought nothing.
+            // the shorter: (a) when capped, else (b). Only the better of the two goes on to
+            // the swap search (the kicks start from it): a second O(m²) build and descent
+            // bought nothing.
             // Measured and not kept (`fgw_quality` sets 1 and 2, 2026-12-21): for the
             // Frobenius norm, a second squared run from the barycenter with POT's reweighted
             // β' = 1 / (1 + (1 − β) / (2β√F₁)), F₁ from the first run, before the

@@ -98,9 +98,9 @@ pub(crate) fn min_max(x: &[f64]) -> (f64, f64) {
     let chunks = x.chunks_exact(8);
     let rest = chunks.remainder();
     for ch in chunks {
-        acc.add(ch.try_into().expect("chunks of 8"));
+        acc.add(ch);
     }
-    acc.add_partial(rest);
+    acc.add(rest);
     acc.finish()
 }
 
@@ -123,14 +123,9 @@ impl Bounds8 {
         }
     }
 
-    #[inline(always)]
-    pub(crate) fn add(&mut self, v: &[f64; 8]) {
-        self.add_partial(v);
-    }
-
     /// Up to eight values, value k into lane k.
     #[inline(always)]
-    pub(crate) fn add_partial(&mut self, v: &[f64]) {
+    pub(crate) fn add(&mut self, v: &[f64]) {
         for ((lo, hi), &x) in self.lo.iter_mut().zip(&mut self.hi).zip(v) {
             *lo = if x < *lo { x } else { *lo };
             *hi = if x > *hi { x } else { *hi };
