@@ -142,8 +142,10 @@ fn radix_sort_in(a: &mut Vec<(u64, u32)>, b: &mut Vec<(u64, u32)>) {
     }
 }
 
-/// The indices of `points` in Morton order of their own bounding square (ties by index).
-pub(crate) fn morton_order(points: &[Point]) -> Vec<u32> {
+/// The (Morton code, index) of every point in `keys` (its contents replaced), codes in the
+/// points' own bounding square. One scale for both axes: Morton cells are squares, so
+/// splitting at a code bit is a spatial midpoint split (what the kd-tree builder relies on).
+fn morton_keys_into(points: &[Point], keys: &mut Vec<(u64, u32)>) {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in points {
         for d in 0..2 {
@@ -157,14 +159,17 @@ pub(crate) fn morton_order(points: &[Point]) -> Vec<u32> {
     } else {
         0.0
     };
-    let keys = points
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let (qx, qy) = (quantize(p[0] - lo[0], scale), quantize(p[1] - lo[1], scale));
-            (morton(qx, qy), k as u32)
-        })
-        .collect();
+    keys.clear();
+    keys.extend(points.iter().enumerate().map(|(k, p)| {
+        let (qx, qy) = (quantize(p[0] - lo[0], scale), quantize(p[1] - lo[1], scale));
+        (morton(qx, qy), k as u32)
+    }));
+}
+
+/// The indices of `points` in Morton order of their own bounding square (ties by index).
+pub(crate) fn morton_order(points: &[Point]) -> Vec<u32> {
+    let mut keys = Vec::with_capacity(points.len());
+    morton_keys_into(points, &mut keys);
     radix_sort(keys).into_iter().map(|(_, k)| k).collect()
 }
 
@@ -185,26 +190,7 @@ impl Positions {
             mut idx,
             sort: [mut keys, mut tmp],
         } = bufs;
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in points {
-            for d in 0..2 {
-                lo[d] = fmin(lo[d], p[d]);
-                hi[d] = fmax(hi[d], p[d]);
-            }
-        }
-        // One scale for both axes: Morton cells are squares, so splitting at a code bit is a
-        // spatial midpoint split (what the kd-tree builder relies on).
-        let w = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-        let scale = if w > 0.0 {
-            ((1u64 << 21) - 1) as f64 / w
-        } else {
-            0.0
-        };
-        keys.clear();
-        keys.extend(points.iter().enumerate().map(|(k, p)| {
-            let (qx, qy) = (quantize(p[0] - lo[0], scale), quantize(p[1] - lo[1], scale));
-            (morton(qx, qy), k as u32)
-        }));
+        morton_keys_into(points, &mut keys);
         radix_sort_in(&mut keys, &mut tmp);
         // Equal points have equal codes; sort each run of equal codes by (x, y, index) so that
         // equal points are adjacent with ascending indices (runs are short unless points are).
