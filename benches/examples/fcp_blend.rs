@@ -1,11 +1,11 @@
 //! Farthest-closest refinement on the blend bench's inputs (benches/benches/blend.rs): I =
 //! y(A) for 100k fresh nephroid photons, B = 100k samples of a drawn "S", both in the
-//! blend's normalized frame. Prints the wall time and the run's counters; `dump DIR` also
+//! blend's normalized frame. Prints the wall time, a fingerprint of the result and the run's counters; `dump DIR` also
 //! writes I and B as `.npy` (`fcp_blend_i.npy`, `fcp_blend_b.npy`).
 //!
 //! `cargo run --release -p caustic-benches --example fcp_blend [reps] [dump DIR]`
 
-use caustic_benches::write_npy;
+use caustic_benches::{fingerprint, write_npy};
 use caustic_blend::{Blend, BlendParams, Target, sources};
 use caustic_refine::FarthestClosest;
 use caustic_target::{Canvas, Distribution2D, Sampler};
@@ -39,7 +39,8 @@ fn main() {
     }
     for _ in 0..reps {
         let t = std::time::Instant::now();
-        let (_, st) = FarthestClosest::new().matching(&i, &b).unwrap();
-        println!("{:.1} ms {st:?}", t.elapsed().as_secs_f64() * 1e3);
+        let (perm, st) = FarthestClosest::new().matching(&i, &b).unwrap();
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        println!("{ms:.1} ms, result {:016x}; {st:?}", fingerprint(&perm));
     }
 }

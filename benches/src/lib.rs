@@ -123,6 +123,14 @@ pub fn write_npy(path: &std::path::Path, data: &[f64], cols: usize) -> std::io::
     std::fs::write(path, bytes)
 }
 
+/// A 64-bit FNV-1a fingerprint of a matching, so that a speed change can be checked to leave
+/// a large result (too large for the brute-force oracles) unchanged.
+pub fn fingerprint(perm: &[usize]) -> u64 {
+    perm.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &j| {
+        (h ^ j as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
 /// A uniformly random permutation of 0..n (Fisher–Yates), seeded.
 pub fn random_permutation(n: usize, seed: u64) -> Vec<usize> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -162,6 +162,11 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     // with the group roots, like the tree's slots, it measured no change: 1M `noise` medians
     // about 1.91 s either way, 100k 145 / 141 ms; 2026-12-21, 4–5 interleaved runs a side.)
     let mut b_rest: Vec<u32> = b_start.windows(2).map(|w| w[1] - w[0]).collect();
+    // Target positions holding one target (a bit set: read by every cached answer).
+    let mut b_single = vec![0u64; nb.div_ceil(64)];
+    for (g, &r) in b_rest.iter().enumerate() {
+        b_single[g >> 6] |= u64::from(r == 1) << (g & 63);
+    }
 
     // The quantum: a power of two near 2⁻⁴⁰ of the largest coordinate magnitude, so that
     // keys (≤ 2⁴² for distances) leave room for ~2²¹ melds per entry before saturating (a
@@ -231,11 +236,15 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
     };
 
     // The last query's nearest target slots per source position (NEAR_K from the initial
-    // pass, REQUERY_K from a re-query), NIL-padded. If the first live one is strictly
-    // closer than the next listed one, it is the nearest live target: everything listed
-    // before it is dead, and everything after it, listed or not, is at least as far as the
-    // next listed one. That answers many re-queries without
-    // touching the tree; an uncertified live one still gives an upper bound.
+    // pass, REQUERY_K from a re-query), NIL-padded, in the query's (distance, key) order.
+    // The first live one is the nearest live target (ties included) if it is strictly
+    // closer than the next listed one, or if its position holds a single target: everything
+    // listed before it is dead, everything after it, listed or not, ranked after it in the
+    // query, and a single target's key never changes (keys are raised only when a duplicate
+    // is matched), while the others' keys only grow. The second rule certifies the last
+    // listed target too, which the first cannot (blend bench inputs, 100k: tree queries 449k
+    // → 414k, tightenings 803k → 705k, the same result). That answers many re-queries
+    // without touching the tree; an uncertified live one still gives an upper bound.
     let mut scratch = Scratch::default();
     // (certified nearest, else the nearest live listed target) from the cache.
     let cached = |p: usize, ents: &mut [Entry], tree: &Tree| {
@@ -250,7 +259,8 @@ pub(crate) fn farthest_closest(from: &[Point], to: &[Point]) -> (Vec<usize>, Fcp
             if tree.is_live(c) {
                 let dc = dist2(q, b_xy[c as usize]);
                 let n = if t + 1 < NEAR_K { list[t + 1] } else { NIL };
-                if n != NIL && dc < dist2(q, b_xy[n as usize]) {
+                let single = b_single[c as usize >> 6] >> (c & 63) & 1 != 0;
+                if single || (n != NIL && dc < dist2(q, b_xy[n as usize])) {
                     list.copy_within(t.., 0);
                     list[NEAR_K - t..].fill(NIL);
                     return (Some((c, dc)), None);
