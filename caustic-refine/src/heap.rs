@@ -19,8 +19,13 @@
 /// "No node" / "no slot".
 pub(crate) const NIL: u32 = u32::MAX;
 
-/// Nearest targets remembered per source position.
-pub(crate) const NEAR_K: usize = 4;
+/// Nearest targets remembered per source position (found by the initial pass). Since a
+/// single target listed last is certified too (`fcp.rs`), 2 answer about as many re-queries
+/// as 4 did, and the initial pass's smaller search balls are cheaper: cachegrind, 1 thread,
+/// `noise` at 7,060 / 100k: 7 / 6 % fewer instructions a run, the blend bench's inputs
+/// 0.5 %; tree queries 8.1k → 8.8k / 118.5k → 129.5k, the same results (2026-12-21). The
+/// times of interleaved runs were within this host's noise.
+pub(crate) const NEAR_K: usize = 2;
 
 /// One source entry (index = the source position), one cache line: the heap links and the
 /// remembered nearest targets are read together.
