@@ -1,7 +1,7 @@
 //! Farthest-closest refinement on the blend bench's inputs (benches/benches/blend.rs): I =
 //! y(A) for 100k fresh nephroid photons, B = 100k samples of a drawn "S", both in the
-//! blend's normalized frame. Prints the wall time, a fingerprint of the result and the run's counters; `dump DIR` also
-//! writes I and B as `.npy` (`fcp_blend_i.npy`, `fcp_blend_b.npy`).
+//! blend's normalized frame. Prints the wall time, a fingerprint of the result and the run's
+//! counters; `dump DIR` also writes I and B as `.npy` (`fcp_blend_i.npy`, `fcp_blend_b.npy`).
 //!
 //! `cargo run --release -p caustic-benches --example fcp_blend [reps] [dump DIR]`
 

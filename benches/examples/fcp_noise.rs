@@ -1,7 +1,7 @@
 //! Farthest-closest refinement on the refine bench's `noise` inputs (benches/benches/refine.rs):
 //! B = a ring caustic of m photons, I = B jittered by a quarter of the mean spacing and
-//! shuffled. Prints the median and minimum wall time over the runs, a fingerprint of the result and
-//! the run's counters.
+//! shuffled. Prints the median and minimum wall time over the runs, a fingerprint of the
+//! result and the run's counters.
 //!
 //! `cargo run --release -p caustic-benches --example fcp_noise [m] [runs]`
 

@@ -87,9 +87,9 @@ use crate::prefetch::Prefetch;
 use crate::tree::{Scratch, Tree, TreeBufs, dist2, fmax};
 use crate::{Point, RefineError, validate_bijective};
 
-/// Targets found by a re-query (the initial pass finds `NEAR_K`, at most). Re-queried entries sit
-/// where targets are being taken, so a longer list rarely survives to answer the next
-/// re-query, and the smaller search ball of 2 neighbours is cheaper (cachegrind, 100k
+/// Targets found by a re-query (the initial pass finds `NEAR_K`, at most). Re-queried
+/// entries sit where targets are being taken, so a longer list rarely survives to answer the
+/// next re-query, and the smaller search ball of 2 neighbours is cheaper (cachegrind, 100k
 /// bench inputs: 2–3 % fewer instructions than 4). Entries past the list stay NIL, which
 /// `cached` reads as "not certified", never as "no other target".
 const REQUERY_K: usize = 2;
