@@ -477,8 +477,6 @@ trait Lane<S: Simd>: Copy + PartialOrd + std::ops::Add<Output = Self> + Into<f64
     fn splat(simd: S, x: Self) -> Self::V;
     /// The first `LANES` values as a vector (a plain load: pulp's partial loads are calls).
     fn load(x: &[Self]) -> Self::V;
-    /// `v` into the first `LANES` values.
-    fn store(x: &mut [Self], v: Self::V);
     fn v_add(simd: S, a: Self::V, b: Self::V) -> Self::V;
     fn v_min(simd: S, a: Self::V, b: Self::V) -> Self::V;
     fn v_max(simd: S, a: Self::V, b: Self::V) -> Self::V;
@@ -487,12 +485,14 @@ trait Lane<S: Simd>: Copy + PartialOrd + std::ops::Add<Output = Self> + Into<f64
     fn v_or(simd: S, a: Self::M, b: Self::M) -> Self::M;
     fn v_and(simd: S, a: Self::M, b: Self::M) -> Self::M;
     fn v_select(simd: S, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
+    /// The least lane (values are never NaN here).
+    fn v_hmin(simd: S, a: Self::V) -> Self;
 }
 
 macro_rules! lane {
-    ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $splat:ident, $split_mut:ident,
+    ($t:ty, $v:ident, $m:ident, $lanes:ident, $split:ident, $splat:ident,
      $add:ident, $min:ident, $max:ident, $lt:ident, $eq:ident, $or:ident,
-     $and:ident, $select:ident) => {
+     $and:ident, $select:ident, $hmin:ident) => {
         impl<S: Simd> Lane<S> for $t {
             type V = S::$v;
             type M = S::$m;
@@ -513,10 +513,6 @@ macro_rules! lane {
             #[inline(always)]
             fn load(x: &[Self]) -> Self::V {
                 S::$split(x).0[0]
-            }
-            #[inline(always)]
-            fn store(x: &mut [Self], v: Self::V) {
-                S::$split_mut(x).0[0] = v;
             }
             #[inline(always)]
             fn v_add(simd: S, a: Self::V, b: Self::V) -> Self::V {
@@ -550,6 +546,10 @@ macro_rules! lane {
             fn v_select(simd: S, m: Self::M, a: Self::V, b: Self::V) -> Self::V {
                 simd.$select(m, a, b)
             }
+            #[inline(always)]
+            fn v_hmin(simd: S, a: Self::V) -> Self {
+                simd.$hmin(a)
+            }
         }
     };
 }
@@ -561,7 +561,6 @@ lane!(
     F64_LANES,
     as_simd_f64s,
     splat_f64s,
-    as_mut_simd_f64s,
     add_f64s,
     min_f64s,
     max_f64s,
@@ -569,7 +568,8 @@ lane!(
     equal_f64s,
     or_m64s,
     and_m64s,
-    select_f64s
+    select_f64s,
+    reduce_min_f64s
 );
 lane!(
     f32,
@@ -578,7 +578,6 @@ lane!(
     F32_LANES,
     as_simd_f32s,
     splat_f32s,
-    as_mut_simd_f32s,
     add_f32s,
     min_f32s,
     max_f32s,
@@ -586,7 +585,8 @@ lane!(
     equal_f32s,
     or_m32s,
     and_m32s,
-    select_f32s
+    select_f32s,
+    reduce_min_f32s
 );
 
 /// The cheapest column of `row + price` (the first on ties), its value and the second
@@ -633,6 +633,12 @@ const CHAINS: usize = 2;
 /// upkeep the auction ran slower. A scan of the two lowest values by min/max alone, four
 /// chains, then the column by a scalar search for the lowest: 232 ns against 112–152 ns
 /// for a row of 300 f64, 2026-12-21.)
+/// The lanes are merged by reductions (least value, least column at it, second least of the
+/// rest), not by a scalar pass over stored lanes with a branch per lane: rows of a 300×300
+/// matrix in L2, five interleaved rounds of 400k scans, 85–92 → 79–80 ns a scan; three
+/// chains then 74–78 ns, four 78–80 (not taken: within the noise of two). `greedy_profile`
+/// n = 300, six interleaved pairs of 21 runs: 22.5–23.8 → 21.2–22.2 ms, each pair lower,
+/// the same energy (2026-12-21).
 #[inline(always)]
 fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize, T, T) {
     let lanes = T::LANES;
@@ -706,29 +712,19 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
         idx[0] = T::v_select(simd, take_b, bi, ai);
         w2[0] = T::v_min(simd, T::v_max(simd, a1, b1), T::v_min(simd, a2, b2));
     }
-    let mut a1 = [T::INF; MAX_LANES];
-    let mut a2 = [T::INF; MAX_LANES];
-    let mut ai = [T::of_index(0); MAX_LANES];
-    T::store(&mut a1[..lanes], w1[0]);
-    T::store(&mut a2[..lanes], w2[0]);
-    T::store(&mut ai[..lanes], idx[0]);
-    // best lane: lowest value, then lowest column
-    let mut b = 0;
-    for l in 1..lanes {
-        if a1[l] < a1[b] || (a1[l] == a1[b] && ai[l] < ai[b]) {
-            b = l;
-        }
-    }
-    let (mut jb, mut v1) = (Into::<f64>::into(ai[b]) as usize, a1[b]);
-    let mut v2 = T::INF;
-    for l in 0..lanes {
-        if l != b && a1[l] < v2 {
-            v2 = a1[l];
-        }
-        if a2[l] < v2 {
-            v2 = a2[l];
-        }
-    }
+    // the best lane (lowest value, then lowest column) and the second lowest of the rest,
+    // by reductions rather than a scalar pass over stored lanes, whose compares and
+    // branches cost about as much as the scan of a 300-column row
+    let (w1, w2, idx) = (w1[0], w2[0], idx[0]);
+    let at_min = T::v_eq(simd, w1, T::splat(simd, T::v_hmin(simd, w1)));
+    let no_col = T::splat(simd, T::INF);
+    let jf = T::v_hmin(simd, T::v_select(simd, at_min, idx, no_col));
+    // lanes hold distinct columns, except lanes that never took a value (all +∞ then)
+    let chosen = T::v_and(simd, at_min, T::v_eq(simd, idx, T::splat(simd, jf)));
+    // the chosen lane's own bits (of ±0, say), as the scalar loop returns them
+    let mut v1 = T::v_hmin(simd, T::v_select(simd, chosen, w1, inf));
+    let mut v2 = T::v_hmin(simd, T::v_min(simd, T::v_select(simd, chosen, inf, w1), w2));
+    let mut jb = Into::<f64>::into(jf) as usize;
     let off = rh.len() * lanes;
     for (k, (&c, &q)) in rt.iter().zip(pt).enumerate() {
         let w = c + q;
