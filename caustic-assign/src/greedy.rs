@@ -240,14 +240,29 @@ impl Scalar for f32 {
         acc: faer::Accum,
         scale: f64,
     ) {
-        let mut tmp = vec![0.0f32; out.len()];
-        let dst = faer::MatMut::from_row_major_slice_mut(&mut tmp, a.nrows(), b.ncols());
-        faer::linalg::matmul::matmul(dst, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
-        let add = matches!(acc, faer::Accum::Add);
-        for (o, &x) in out.iter_mut().zip(&tmp) {
-            let v = scale * f64::from(x);
-            *o = if add { *o + v } else { v };
+        // The f32 block, in a buffer of this thread's reused across products (a fresh one
+        // a block was a 38 KB allocation and zeroing, ten a product at m = 300); `Replace`
+        // writes all of it, so stale contents never show.
+        thread_local! {
+            static TMP: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
         }
+        TMP.with_borrow_mut(|tmp| {
+            if tmp.len() < out.len() {
+                tmp.resize(out.len(), 0.0);
+            }
+            let tmp = &mut tmp[..out.len()];
+            let dst = faer::MatMut::from_row_major_slice_mut(tmp, a.nrows(), b.ncols());
+            faer::linalg::matmul::matmul(dst, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
+            if matches!(acc, faer::Accum::Add) {
+                for (o, &x) in out.iter_mut().zip(tmp.iter()) {
+                    *o += scale * f64::from(x);
+                }
+            } else {
+                for (o, &x) in out.iter_mut().zip(tmp.iter()) {
+                    *o = scale * f64::from(x);
+                }
+            }
+        });
     }
 }
 
