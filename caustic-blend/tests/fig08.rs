@@ -1,22 +1,26 @@
 //! Paper Fig. 8 (C → S and S → C): our blend keeps more structure than LAP and EMD.
 //!
 //! Margins measured with the default parameters (w = 0.5, β = 4·10⁻⁴, n = 300, λ = 10⁻²),
-//! m = 1000 photons, 128² letters, mean over seeds 0–2 (8 seeds were run while choosing
-//! them; the per-seed minimum margin is quoted):
+//! m = 1000 photons, 128² letters, mean over seeds 0–2, and the smallest margin of any one of
+//! seeds 0–7 (2026-12-21, code `f49535c`):
 //!
 //! | case | metric | ours | best of LAP, EMD | mean margin | smallest per-seed margin (8 seeds) |
 //! |---|---|---|---|---|---|
-//! | C → S | kNN preservation, t = 0.4 | 0.671 | 0.593 | 0.078 | 0.033 |
-//! | C → S | tearing, t = 0.4 | 0.107 | 0.194 | 0.087 | 0.055 |
-//! | C → S | tearing, t = 0.7 | 0.288 | 0.329 | 0.041 | 0.017 |
-//! | S → C | tearing, t = 0.4 | 0.095 | 0.244 | 0.149 | 0.057 |
-//! | S → C | kNN preservation, t = 0.7 | 0.526 | 0.427 | 0.099 | −0.006 |
-//! | S → C | tearing, t = 0.7 | 0.242 | 0.404 | 0.162 | 0.027 |
+//! | C → S | kNN preservation, t = 0.4 | 0.663 | 0.593 | 0.070 | −0.126 (seed 4; the others 0.040–0.072) |
+//! | C → S | tearing, t = 0.4 | 0.107 | 0.194 | 0.087 | 0.029 |
+//! | C → S | kNN preservation, t = 0.7 | 0.489 | 0.460 | 0.029 | 0.021 |
+//! | C → S | tearing, t = 0.7 | 0.292 | 0.332 | 0.040 | 0.029 |
+//! | S → C | tearing, t = 0.4 | 0.082 | 0.244 | 0.162 | 0.062 |
+//! | S → C | kNN preservation, t = 0.7 | 0.527 | 0.427 | 0.100 | 0.012 |
+//! | S → C | tearing, t = 0.7 | 0.216 | 0.403 | 0.188 | 0.079 |
 //!
-//! The test asserts about half of each mean margin. Not asserted because not won robustly:
-//! C → S kNN at t = 0.7 (smallest per-seed margin 0.003) and S → C kNN at t = 0.4 (ours
-//! loses on several seeds). With linear paths (w = 0, the figure's setting) ours is only
-//! level with LAP and EMD on these metrics (see `examples/src/bin/fig08.rs`).
+//! The test asserts about half of each mean margin over seeds 0–2. C → S kNN at t = 0.4 is
+//! won in that mean but not on every seed: on seed 4 ours keeps 0.126 less than EMD. (When
+//! these margins were first measured it was won on all 8 seeds, by 0.033 at least, and C → S
+//! kNN at t = 0.7 was not asserted, its smallest margin then 0.003.) Not asserted because not
+//! won: S → C kNN at t = 0.4 (ours 0.533 against EMD's 0.554 in the mean; it wins on one seed
+//! of 8). With linear paths (w = 0, the figure's setting) ours is only level with LAP and EMD
+//! on these metrics (see `examples/src/bin/fig08.rs`).
 
 use caustic_blend::{AssignMethod, Blend, BlendParams, Photons, Target, sources};
 use caustic_target::Canvas;
@@ -72,6 +76,12 @@ fn c_to_s_ours_keeps_more_structure_than_lap_and_emd() {
         "tearing t=0.4: {} vs {}",
         ours[1],
         best[1]
+    );
+    assert!(
+        ours[2] > best[2] + 0.015,
+        "kNN t=0.7: {} vs {}",
+        ours[2],
+        best[2]
     );
     assert!(
         ours[3] < best[3] - 0.02,
