@@ -68,6 +68,9 @@ const KICKS_PER_BATCH: usize = 2;
 /// LAP of that m/3 block a step, the rest of σ fixed): n = 300 about 22 → 18 ms, but the
 /// repair mostly undid the kick: `fgw_quality` sets 1 / 2 above POT FGW in 13 / 13 of 64
 /// (worst +4.1 % / +0.94 %), about what no kicks give, against 8 / 9 (2026-12-21).
+/// 2 steps: `fgw_quality` the same (8 / 9, the same worst and median), but no time saved on
+/// the bench instance (six interleaved pairs, 22.9–24.9 against 23.4–24.3 ms), and the
+/// blend's subset assignments moved (Fig. 8 test, C → S kNN at t = 0.4: 0.663 → 0.656).
 const KICK_FW_STEPS: usize = 3;
 
 /// Up to this size, cheap there, the barycenter start and the paper's Alg. 1 are also run.

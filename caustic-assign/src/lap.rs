@@ -636,9 +636,12 @@ const CHAINS: usize = 2;
 /// The lanes are merged by reductions (least value, least column at it, second least of the
 /// rest), not by a scalar pass over stored lanes with a branch per lane: rows of a 300×300
 /// matrix in L2, five interleaved rounds of 400k scans, 85–92 → 79–80 ns a scan; three
-/// chains then 74–78 ns, four 78–80 (not taken: within the noise of two). `greedy_profile`
+/// chains then 74–78 ns, four 78–80 (not taken: no gain end to end). `greedy_profile`
 /// n = 300, six interleaved pairs of 21 runs: 22.5–23.8 → 21.2–22.2 ms, each pair lower,
-/// the same energy (2026-12-21).
+/// the same energy (2026-12-21). Also tried, bit-identical too: no column in the scan (the
+/// two lowest by min/max alone: 50 against 94 ns a row), then the first column at the least
+/// value by a vector search of the row; `greedy_profile` was slower in 5 of 6 interleaved
+/// pairs (19.6–22.0 → 20.8–24.7 ms).
 #[inline(always)]
 fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize, T, T) {
     let lanes = T::LANES;

@@ -62,6 +62,12 @@
 //! "tightening", cheaper than a tree search). (Blend bench inputs, 100k: with every such
 //! bound queried instead, 1.01M tree queries instead of 449k and 769–881 ms against
 //! 544–628 ms a run; 2026-12-21, two interleaved pairs of 5 runs.)
+//! A tighter bound from the nearest live target in the witness's leaf, when closer than the
+//! witness, cut tree queries there from 416k to 393k (same result) but cost 2.3 % more
+//! instructions under cachegrind (1 thread, 2026-12-21). On those inputs the loop's work is
+//! spread evenly over the run (32–70 ms and 17k–40k tree queries per tenth of the matches),
+//! so it is not an end game in a depleted tree that rebuilding the tree over the live
+//! targets could shorten.
 //!
 //! The popped entry is held *in hand* while it is being resolved: the groups' tops then
 //! stand for every other entry, so the entry is the highest of all exactly when its new
