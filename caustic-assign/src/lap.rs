@@ -720,8 +720,8 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
     // branches cost about as much as the scan of a 300-column row
     let (w1, w2, idx) = (w1[0], w2[0], idx[0]);
     let at_min = T::v_eq(simd, w1, T::splat(simd, T::v_hmin(simd, w1)));
-    let no_col = T::splat(simd, T::INF);
-    let jf = T::v_hmin(simd, T::v_select(simd, at_min, idx, no_col));
+    // +∞ stands for "no column" among the other lanes
+    let jf = T::v_hmin(simd, T::v_select(simd, at_min, idx, inf));
     // lanes hold distinct columns, except lanes that never took a value (all +∞ then)
     let chosen = T::v_and(simd, at_min, T::v_eq(simd, idx, T::splat(simd, jf)));
     // the chosen lane's own bits (of ±0, say), as the scalar loop returns them
