@@ -245,7 +245,9 @@ impl Scalar for f32 {
     ) {
         // The f32 block, in a buffer of this thread's reused across products (a fresh one
         // a block was a 38 KB allocation and zeroing, ten a product at m = 300); `Replace`
-        // writes all of it, so stale contents never show.
+        // writes all of it, so stale contents never show. Not a [`Pool`] buffer: the blocks
+        // run on rayon workers, where a per-thread one needs neither the pool's lock nor
+        // passing the pool down to every product.
         thread_local! {
             static TMP: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
         }
