@@ -71,6 +71,10 @@ const KICKS_PER_BATCH: usize = 2;
 /// 2 steps: `fgw_quality` the same (8 / 9, the same worst and median), but no time saved on
 /// the bench instance (six interleaved pairs, 22.9–24.9 against 23.4–24.3 ms), and the
 /// blend's subset assignments moved (Fig. 8 test, C → S kNN at t = 0.4: 0.663 → 0.656).
+/// Without the exact LAP that confirms a kick's fixed point (`FwLimits::confirm`), a kick
+/// took 3 LAPs where it took 4, `fgw_quality` was the same but for one run (+1.6·10⁻⁶
+/// relative), and no time was saved (eight interleaved pairs of 31 runs, lower in 4;
+/// 2026-12-21).
 const KICK_FW_STEPS: usize = 3;
 
 /// Up to this size, cheap there, the barycenter start and the paper's Alg. 1 are also run.
@@ -1096,6 +1100,9 @@ fn lap_step(
 /// on fresh m = 300 pairs (`benches/peers/fgw_quality.py`, two sets of 64 runs) that left
 /// the result above POT FGW's in 8 and 10 runs instead of 12 and 16 with the end at 10⁻²,
 /// for about 10 % more time on the bench instance (and E 0.332085 instead of 0.332092).
+/// The end at 3·10⁻⁴: 9 and 10 of 64 above FGW (this code's 8 and 9), E 0.332092, and only
+/// 2.3 % fewer instructions (cachegrind, 1 thread, 2026-12-21): the last phase is not
+/// where the auctions' time goes.
 /// Above, the finer warm start takes FW closer to its fixed point, which saves swaps that
 /// cost O(m²) each.
 /// The warm auctions take 0.6–2.5 ms each at m = 300 here. An exact JV warm-started from the

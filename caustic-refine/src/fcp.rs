@@ -67,7 +67,16 @@
 //! instructions under cachegrind (1 thread, 2026-12-21). On those inputs the loop's work is
 //! spread evenly over the run (32–70 ms and 17k–40k tree queries per tenth of the matches),
 //! so it is not an end game in a depleted tree that rebuilding the tree over the live
-//! targets could shorten.
+//! targets could shorten. Nor is it the sources far from B: of the 299k re-queries that
+//! searched the tree there, 89 % came from the 83k sources within two target spacings of B
+//! at the start (3.2 each), 4.4 % from the 9.5k beyond ten spacings (1.3–1.5 each): the
+//! work is local competition where I is denser than B.
+//! A second thread could only take part of the searches: querying, beside each tree search,
+//! the entry then on top (when not answered by its cache) made 154k extra searches and
+//! saved the loop 105k of its 416k (a serial simulation, same result), so at best about a
+//! quarter of the loop's tree work would move to the other core. And splitting the sets
+//! into batches (an approximation of Alg. 2, not done) would not reach the blend's budget
+//! either: per point, these inputs cost 2.5–2.9 µs at 7k–14k points against 4.0 µs at 100k.
 //!
 //! The popped entry is held *in hand* while it is being resolved: the groups' tops then
 //! stand for every other entry, so the entry is the highest of all exactly when its new

@@ -42,7 +42,10 @@ const LEAF_BIT: u32 = 1 << 31;
 /// record (88 bytes) and decides the order and pruning of both subtrees; a climb from a
 /// leaf reads its parent link there too. (The links in an array of their own, before:
 /// cachegrind, 1 thread, 1.8 / 2.0 % more instructions on `noise` at 7,060 × 20 / 100k × 2
-/// runs, 1.0 % on one blend-input run, D1 misses within 1 %; 2026-12-21.)
+/// runs, 1.0 % on one blend-input run, D1 misses within 1 %; 2026-12-21.) Boxes in f32,
+/// rounded outward (still exact pruning), in one 64-byte node: on the blend inputs D1 misses
+/// −7.8 % and instructions +1.0 % (the conversions), and ten interleaved pairs of 5 runs
+/// showed no time difference (2026-12-21): the searches are not bound by these lines.
 #[derive(Debug, Clone, Copy)]
 struct Inner {
     /// Tight bounds of each child's live points: [min x, min y, max x, max y].
