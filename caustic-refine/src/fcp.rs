@@ -73,10 +73,15 @@
 //! work is local competition where I is denser than B.
 //! A second thread could only take part of the searches: querying, beside each tree search,
 //! the entry then on top (when not answered by its cache) made 154k extra searches and
-//! saved the loop 105k of its 416k (a serial simulation, same result), so at best about a
+//! saved the loop 105k of its 416k (a serial simulation), so at best about a
 //! quarter of the loop's tree work would move to the other core. And splitting the sets
 //! into batches (an approximation of Alg. 2, not done) would not reach the blend's budget
 //! either: per point, these inputs cost 2.5–2.9 µs at 7k–14k points against 4.0 µs at 100k.
+//! The bounds that reach the top are loose (blend inputs: more than 2 target spacings above
+//! the true distance in 66 % of the 1.1M non-exact pops, more than 8 in 27 %), but a cap per
+//! group from a ball holding its members' sources (radius + distance from the ball's centre
+//! to the group's target) almost never bound (704,893 → 704,888 tightenings): bags melded
+//! again and again cover as much ground as their summed tags (2026-12-21).
 //!
 //! The popped entry is held *in hand* while it is being resolved: the groups' tops then
 //! stand for every other entry, so the entry is the highest of all exactly when its new
