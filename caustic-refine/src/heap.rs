@@ -315,7 +315,9 @@ impl Groups {
     }
 }
 
-/// Indexed binary max-heap of groups by their top's priority.
+/// Indexed binary max-heap of groups by their top's priority. (4-ary instead: on the blend
+/// inputs 4.2 % more instructions, D1 misses the same, and six interleaved pairs of 5 runs no
+/// faster; 2026-12-21.)
 pub(crate) struct GroupHeap {
     heap: Vec<(Prio, u32)>,
     at: Vec<u32>,
