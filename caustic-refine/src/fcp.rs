@@ -41,6 +41,9 @@
 //!   all), after adding Δ ≥ ‖v − s‖ / q + 2 to all its keys in
 //!   O(1) (a lazy tag). By the triangle inequality ‖i − s‖ ≤ ‖i − v‖ + ‖v − s‖, so (U) holds
 //!   in the group of s. Those entries are now *non-exact* (their `bpos` is not their group).
+//!   (s always the nearest of all, by a tree search: on the blend inputs 412k → 394k
+//!   re-queries and 705k → 668k tightenings, but 416k → 468k tree searches and no faster in
+//!   three runs each; 2026-12-21.)
 //! * Priority: (key, non-exact first, d2, smaller source index), largest first, in every
 //!   group heap and in the heap of groups.
 //!
