@@ -92,6 +92,11 @@ const PAPER_START_MAX: usize = 128;
 /// energy as they were, but moved the blend's subset assignments: the Fig. 8 test's C → S
 /// kNN preservation at t = 0.4 fell from 0.671 to 0.617 (LAP/EMD 0.593), under its
 /// asserted margin (2026-12-21).
+/// 5 steps with the other side's squared-norm run capped at 4 LAPs (it took 5 on the bench
+/// instance) shortens both sides: the bench energy stayed 0.332085 and `fgw_quality` 9 / 8
+/// of 64 above FGW (this code's 8 / 9), but its median margin under FGW shrank (−2.8·10⁻⁴
+/// against −5.2 / −3.8·10⁻⁴), for about 0.5 ms at n = 300 (eight interleaved pairs of 31
+/// runs: lower in 5, medians 20.5 → 20.0 ms; 2026-12-21). Not kept.
 const CENTRALITY_FW_STEPS: usize = 6;
 const CENTRALITY_CAP_FROM: usize = 200;
 
