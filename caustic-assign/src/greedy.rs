@@ -671,7 +671,7 @@ struct Search<'a> {
     g: Buf<'a>,
     g_perm: Vec<usize>,
     /// LAP prices of the Frank–Wolfe run that led here (a warm start for the kicks' LAPs)
-    prices: Option<Vec<f64>>,
+    prices: Option<Prices>,
 }
 
 impl<'a> Search<'a> {
@@ -1076,9 +1076,9 @@ fn lap_step(
     };
     let eps_end = range * end_eps / m as f64;
     // Useful prices spread by at most the cost range (ε-complementary slackness bounds
-    // p_j − p_k by c_ik − c_ij + ε); prices from a cost of another scale (a kick inherits
-    // them from its incumbent, whose F may be ~0 and its weight huge) would take the auction
-    // forever to correct in steps of ε: start cold instead.
+    // p_j − p_k by c_ik − c_ij + ε); prices of very different costs, even rescaled (see
+    // [`Prices::rescaled`]), would take the auction forever to correct in steps of ε: start
+    // cold instead.
     let useful = |p: &[f64]| {
         let (a, b) = min_max(p);
         b - a <= 2.0 * range
@@ -1117,6 +1117,35 @@ fn lap_step(
 const LAP_EPS_SMALL: (f64, f64) = (3e-3, 1e-4);
 const LAP_EPS_LARGE: (f64, f64) = (1e-3, 1e-4);
 
+/// The column prices of an auction, with the weight w of the gradient term in the costs
+/// −4w·G + β·C they were bid on.
+#[derive(Clone)]
+struct Prices {
+    p: Vec<f64>,
+    w: f64,
+}
+
+impl Prices {
+    /// The prices as a warm start for the costs of weight `w`. With the Frobenius norm w =
+    /// (1 − β) / (2m√F) changes with F from one LAP to the next, and a kick's F is not its
+    /// incumbent's; the costs are nearly all gradient term (β is small), so their duals
+    /// scale with w. Unscaled, the first ε phase of each warm auction spent its bids moving
+    /// every price by the same factor. On the bench instance (n = 300): 197k → 167k bids
+    /// over its 20 auctions (the first phases 45.6k → 18.7k), the same energy, and
+    /// `greedy_profile` six interleaved pairs of 31 runs 19.9–20.5 → 18.3–19.2 ms, each pair
+    /// lower; `fgw_quality` sets 1 / 2 still 8 / 9 of 64 above FGW, 125 of the 128 energies
+    /// bit for bit the same (one lower, two higher by at most 1.5·10⁻⁴ relative;
+    /// 2026-12-21). Any prices give an ε-optimal result: this only saves bids.
+    fn rescaled(self, w: f64) -> Vec<f64> {
+        let mut p = self.p;
+        let k = w / self.w;
+        if k != 1.0 && k.is_finite() {
+            p.iter_mut().for_each(|x| *x *= k);
+        }
+        p
+    }
+}
+
 /// How long a Frank–Wolfe run goes on.
 #[derive(Clone, Copy)]
 struct FwLimits {
@@ -1134,7 +1163,7 @@ struct FwLimits {
 struct Relaxed<'a> {
     perm: Vec<usize>,
     g: Buf<'a>,
-    prices: Option<Vec<f64>>,
+    prices: Option<Prices>,
     e: f64,
     laps: usize,
 }
@@ -1146,7 +1175,7 @@ fn frank_wolfe<'a>(
     pb: Problem<'a>,
     perm: Vec<usize>,
     g: Option<Buf<'a>>,
-    prices: Option<Vec<f64>>,
+    prices: Option<Prices>,
     params: EnergyParams,
     lim: FwLimits,
 ) -> Relaxed<'a> {
@@ -1188,7 +1217,9 @@ fn frank_wolfe<'a>(
         }
         acc.add(ct);
         let bounds = acc.finish();
-        let (mut next, p) = lap_step(&cost, bounds, m, r.prices.take());
+        let warm = r.prices.take().map(|pr| pr.rescaled(w));
+        let (mut next, p) = lap_step(&cost, bounds, m, warm);
+        let p = p.map(|p| Prices { p, w });
         r.laps += 1;
         let (mut fn_, mut ln) = pb.terms(&next);
         let mut en = params.combine(fn_, ln, m);
@@ -1202,7 +1233,7 @@ fn frank_wolfe<'a>(
             // warm-started from its prices (nearly optimal duals, so few augmentations).
             let sol = match &p {
                 Some(pr) => {
-                    let v: Vec<f64> = pr.iter().map(|x| -x).collect();
+                    let v: Vec<f64> = pr.p.iter().map(|x| -x).collect();
                     solve_dense_warm(&cost, m, &v)
                 }
                 None => solve_dense(&cost, m),
@@ -1392,6 +1423,8 @@ impl Assigner for Greedy {
                 );
                 // G does not depend on the norm
                 let laps = r.laps;
+                // cold: warm from the squared run's prices, rescaled, took 169k bids in all
+                // on the bench instance against 167k
                 let mut t = relax(r.perm, Some(r.g), None, usize::MAX);
                 t.laps += laps;
                 t
