@@ -482,7 +482,19 @@ impl Pool {
     /// a recycled one keeps its old contents (zeroing m² values costs about a pass over
     /// them), so no result can depend on which buffer it gets either.
     fn take_overwritten<T: Pooled>(&self, len: usize) -> Buf<'_, T> {
-        let mut v = lock(T::list(self)).pop().unwrap_or_default();
+        let mut v = {
+            let mut list = lock(T::list(self));
+            // Returned buffers keep their length, and growing one writes the new part: the
+            // shortest at least `len` long needs no writes, else the longest the fewest.
+            // (The last-returned one, whatever its length, had buffers of the swap-delta
+            // triangles, m(m−1)/2, grown to m² 14 times a run at n = 300; callgrind, runs
+            // after the first: memset 2.8M → 0.6M of 340M instructions, 2026-12-21.)
+            let pick = (0..list.len())
+                .filter(|&k| list[k].len() >= len)
+                .min_by_key(|&k| list[k].len())
+                .or_else(|| (0..list.len()).max_by_key(|&k| list[k].len()));
+            pick.map(|k| list.swap_remove(k)).unwrap_or_default()
+        };
         v.reserve_exact(self.cap.max(len).saturating_sub(v.len()));
         v.resize(len, T::default());
         Buf { v, pool: self }
