@@ -880,6 +880,13 @@ fn award(
 /// row scan per row per phase and saved no time (2026-12-21, `greedy_profile` n = 300, three
 /// interleaved pairs of 21 runs: 38.9 / 41.7 / 41.1 ms without, 39.3 / 43.4 / 43.8 with; the
 /// same energy).
+/// A combined forward–reverse auction (unassigned columns bid for rows too, lowering their
+/// prices, with row potentials kept in ε-complementary slackness; Bertsekas–Castañon) was
+/// far worse on `greedy`'s Frank–Wolfe costs: switching direction after every new pair,
+/// 1.40M forward and 1.46M reverse bids where the forward auction needs 167k (n = 300 bench
+/// instance, 20 auctions); after each halving of the unassigned, 356k + 435k; and with
+/// row potentials bounded from the row minima instead of scanned, it did not finish
+/// (2026-12-21, not kept).
 #[inline(always)]
 fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) {
     let Auction {
