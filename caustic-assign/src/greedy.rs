@@ -1406,8 +1406,7 @@ impl Assigner for Greedy {
             // Frank–Wolfe on the squared norm, where structure outweighs displacement far more
             // and FW converges in a few steps; no exact confirmation, it is only a start),
             // then continued on the true energy; it ends in a different basin, sometimes a
-            // better one (the bench's n = 300 instance). The LAP of the LAP start goes beside
-            // the shorter: (a) when capped, else (b). Only the better of the two goes on to
+            // better one (the bench's n = 300 instance). Only the better of the two goes on to
             // the swap search (the kicks start from it): a second O(m²) build and descent
             // bought nothing.
             // Measured and not kept (`fgw_quality` sets 1 and 2, 2026-12-21): for the
@@ -1446,15 +1445,18 @@ impl Assigner for Greedy {
             } else {
                 usize::MAX
             };
-            let capped = cent_cap != usize::MAX;
-            let ((x, lx), (y, ly)) = rayon::join(
+            // The LAP start's LAP is a job of its own beside (a): the thread that is free
+            // first takes it (the other one has stolen (b) by then, the older job).
+            let ((x, l), y) = rayon::join(
                 || {
-                    let x = relax(centrality_match(&da, &db, m), None, None, cent_cap);
-                    (x, capped.then(lap_candidate))
+                    rayon::join(
+                        || relax(centrality_match(&da, &db, m), None, None, cent_cap),
+                        lap_candidate,
+                    )
                 },
-                || (fgw_path(), (!capped).then(lap_candidate)),
+                fgw_path,
             );
-            lap = lx.or(ly).transpose()?;
+            lap = Some(l?);
             iterations += x.laps + y.laps;
             let (s, k) = search(if y.e < x.e { y } else { x });
             iterations += k;
