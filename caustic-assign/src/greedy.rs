@@ -1096,8 +1096,10 @@ fn lap_step(
         b - a <= 2.0 * range
     };
     let (perm, prices) = match warm {
+        // Warm phases may scan in f32 (see `lap::F32_EPS`); cold ones stay in f64: in f32
+        // too, `fgw_quality` went to 10 / 10 of 64 above FGW and was no faster.
         Some(p) if p.len() == m && useful(&p) => {
-            auction_bounded(cost, bounds, m, p, (range * warm_eps, eps_end, 10.0), false)
+            auction_bounded(cost, bounds, m, p, (range * warm_eps, eps_end, 10.0), true)
         }
         _ => auction_bounded(
             cost,

@@ -753,10 +753,12 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
 /// so the last phase alone fixes the result's guarantee, and the last phases (small ε) run
 /// in f64. Half the bytes and twice the lanes per scan (a row of 300 in isolation: 100 ns
 /// against 149 ns). `lap` at n = 2000 (a 16 MB f32 matrix, which fits this machine's 32 MB
-/// L3): medians of 11 interleaved criterion runs 343 → 293 ms. Not used by `greedy`'s
-/// Frank–Wolfe auctions: there the changed price paths moved its results (`fgw_quality`
-/// sets 1 / 2: above POT FGW's energy in 10 / 10 of 64 runs against 8 / 9) for about 5 %
-/// of its time (two criterion runs each: 36.8 / 38.3 → 35.1 / 35.0 ms at n = 300).
+/// L3): medians of 11 interleaved criterion runs 343 → 293 ms. `greedy`'s warm Frank–Wolfe
+/// auctions use it too since their prices are rescaled to the costs (`Prices::rescaled`):
+/// before that, the changed price paths moved its results (`fgw_quality` sets 1 / 2: above
+/// POT FGW's energy in 10 / 10 of 64 runs against 8 / 9); after, 8 / 9 still, three of
+/// the 128 energies lower and none higher, and `greedy_profile` n = 300 lower in four
+/// interleaved pairs of 31 runs (18.0–18.4 → 17.1–17.5 ms; 2026-12-21).
 const F32_EPS: f64 = 1.0 / (1u64 << 17) as f64;
 
 /// Prices spread over more than this many cost ranges keep a phase in f64 (the f32 values
