@@ -581,11 +581,17 @@ impl<'a> Problem<'a> {
         let mut f = 0.0;
         let mut l = 0.0;
         for i in 0..m {
-            let (darow, dbrow) = (&da[i * m..(i + 1) * m], &db[perm[i] * m..(perm[i] + 1) * m]);
+            // D_A and D_B are symmetric with zero diagonals: the pairs j > i, counted twice
+            let (darow, dbrow) = (
+                &da[i * m + i + 1..(i + 1) * m],
+                &db[perm[i] * m..(perm[i] + 1) * m],
+            );
+            let rest = &perm[i + 1..];
+            let n = rest.len();
             // four partial sums: one would make this a chain of dependent additions
             let mut acc = [0.0f64; 4];
-            let (dh, dt) = darow.split_at(m - m % 4);
-            let (ph, pt) = perm.split_at(m - m % 4);
+            let (dh, dt) = darow.split_at(n - n % 4);
+            let (ph, pt) = rest.split_at(n - n % 4);
             for (dc, pc) in dh.chunks_exact(4).zip(ph.chunks_exact(4)) {
                 for k in 0..4 {
                     let d = dc[k] - dbrow[pc[k]];
@@ -599,7 +605,7 @@ impl<'a> Problem<'a> {
             f += (acc[0] + acc[1]) + (acc[2] + acc[3]);
             l += c[i * m + perm[i]];
         }
-        (f, l)
+        (2.0 * f, l)
     }
 
     /// G = D_A · Q with Q_kj = D_B[σ_k][j]: G_uj is ∂(½ tr D_A X D_B Xᵀ)/∂X_uj at X = σ.
