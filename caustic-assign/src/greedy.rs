@@ -6,7 +6,8 @@
 //!    root and the linear displacement term added to it: Frank–Wolfe on the relaxed energy
 //!    walks from permutation to permutation, one LAP on the linearized energy per step, and
 //!    each accepted step lowers E. The LAPs are solved by an ε-scaled auction warm-started
-//!    from the previous step's prices (a good linear minimizer is enough; a step is accepted
+//!    from the previous step's prices, rescaled to the step's weight of the gradient term,
+//!    its coarse phases scanning in f32 (a good linear minimizer is enough; a step is accepted
 //!    on the true energy), and the fixed point is confirmed by an exact LAP (Jonker–Volgenant
 //!    from the auction's prices, so few augmentations). The gradient G = `D_A · D_B[σ, :]` is
 //!    one matrix product, or an O(m²d) update when d entries of σ changed; it is carried from
