@@ -488,7 +488,7 @@ impl Pool {
             // Returned buffers keep their length, and growing one writes the new part: the
             // shortest at least `len` long needs no writes, else the longest the fewest.
             // (The last-returned one, whatever its length, had buffers of the swap-delta
-            // triangles, m(m−1)/2, grown to m² 14 times a run at n = 300; callgrind, runs
+            // triangles, m(m−1)/2, grown to m² about 9 times a run at n = 300; callgrind, runs
             // after the first: memset 2.8M → 0.6M of 340M instructions, 2026-12-21.)
             let pick = (0..list.len())
                 .filter(|&k| list[k].len() >= len)
@@ -1155,8 +1155,8 @@ impl Prices {
     /// over its 20 auctions (the first phases 45.6k → 18.7k), the same energy, and
     /// `greedy_profile` six interleaved pairs of 31 runs 19.9–20.5 → 18.3–19.2 ms, each pair
     /// lower; `fgw_quality` sets 1 / 2 still 8 / 9 of 64 above FGW, 125 of the 128 energies
-    /// bit for bit the same (one lower, two higher by at most 1.5·10⁻⁴ relative;
-    /// 2026-12-21). Any prices give an ε-optimal result: this only saves bids.
+    /// the same to the 6 digits it prints (one lower, two higher by at most 1.5·10⁻⁴
+    /// relative; 2026-12-21). Any prices give an ε-optimal result: this only saves bids.
     fn rescaled(self, w: f64) -> Vec<f64> {
         let mut p = self.p;
         let k = w / self.w;
