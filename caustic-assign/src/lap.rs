@@ -758,7 +758,7 @@ fn best_two_simd<S: Simd, T: Lane<S>>(simd: S, row: &[T], price: &[T]) -> (usize
 /// before that, the changed price paths moved its results (`fgw_quality` sets 1 / 2: above
 /// POT FGW's energy in 10 / 10 of 64 runs against 8 / 9); after, 8 / 9 still, three of
 /// the 128 energies lower and none higher, and `greedy_profile` n = 300 lower in four
-/// interleaved pairs of 31 runs (18.0–18.4 → 17.1–17.5 ms; 2026-12-21).
+/// interleaved pairs of 31 runs (17.4–18.4 → 17.1–17.5 ms; 2026-12-21).
 const F32_EPS: f64 = 1.0 / (1u64 << 17) as f64;
 
 /// Prices spread over more than this many cost ranges keep a phase in f64 (the f32 values
