@@ -1105,6 +1105,10 @@ fn lap_step(
     let (perm, prices) = match warm {
         // Warm phases may scan in f32 (see `lap::F32_EPS`); cold ones stay in f64: in f32
         // too, `fgw_quality` went to 10 / 10 of 64 above FGW and was no faster.
+        // (Bench instance, n = 300, 167k bids in all with the rescaled prices: cold starts
+        // from column-reduced prices −min_i c_ij took 175k, cold starts at 0.1 / 0.05 of the
+        // range 172k / 174k; ε factors of 5, 7 or 20 and a warm start at 10⁻³ measured no
+        // clear difference in time. 2026-12-21, none kept.)
         Some(p) if p.len() == m && useful(&p) => {
             auction_bounded(cost, bounds, m, p, (range * warm_eps, eps_end, 10.0), true)
         }
