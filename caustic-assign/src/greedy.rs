@@ -36,7 +36,10 @@
 //! 4. **Kick rounds** (default 2 for m ≤ 400, two at a time in parallel): shuffle the targets
 //!    of a random point and its m/3 nearest neighbours, repair by (at most 3 steps of)
 //!    Frank–Wolfe, from the incumbent's G (updated) and LAP prices, and the swap search; keep
-//!    the result when it lowers E. Seeded, a fixed number of rounds and a fixed pairing, so
+//!    the result when it lowers E. For 128 < m ≤ 400 the first two are drawn from the better
+//!    start's Frank–Wolfe result itself and repaired beside its swap search (when the LAP
+//!    start cannot win), so that no thread waits on that search's O(m²) passes.
+//!    Seeded, a fixed number of rounds and a fixed pairing, so
 //!    the result depends on neither timing nor thread count. (It may depend on the CPU, which
 //!    no test here covers: faer picks its matrix-product kernels by instruction set, AVX2 or
 //!    AVX-512, whose blocking may round G differently in the last bits, and that can steer a
@@ -206,30 +209,30 @@ impl Greedy {
     }
 }
 
-/// The precision of a gradient product. Frank–Wolfe only ranks LAP costs, which its auction
-/// solves to within ε ≈ 3·10⁻⁷ of their range (m = 300), far above single precision's
-/// rounding; the swap search needs exact deltas. A single-precision product of m = 300 in
-/// `ROW_BLOCK` rows ran in less than half the time of the double one here (0.98 / 1.08
-/// against 2.1 / 2.4 ms, two runs: half the bytes, twice the lanes, and the 360 KB operand
-/// fits this machine's 512 KB L2).
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-enum Precision {
-    /// f64 throughout, as the swap search's deltas need.
-    Exact,
-    /// Operands and accumulation in f32, stored as f64 (Frank–Wolfe's linearizations).
-    Single,
-}
-
-/// A matrix product's element type (see [`block_matmul`]).
-trait Scalar: faer::traits::ComplexField + Copy + Send + Sync + std::ops::Sub<Output = Self> {
-    /// out (rows×m, f64) ← or += `scale` · A · B, A · B computed in `Self`, sequentially.
+/// A gradient product's element type. f64 for the swap search, whose deltas must be exact;
+/// f32 for Frank–Wolfe, which only ranks LAP costs, solved by its auction to within
+/// ε ≈ 3·10⁻⁷ of their range (m = 300), far above single precision's rounding. A
+/// single-precision product of m = 300 in `ROW_BLOCK` rows ran in less than half the time
+/// of the double one here (0.98 / 1.08 against 2.1 / 2.4 ms, two runs: half the bytes,
+/// twice the lanes, and the 360 KB operand fits this machine's 512 KB L2). The f32 G is
+/// kept in f32 too, in the unit of `Problem::scale32` (so it stays within f32's range at
+/// any coordinate scale): stored in f64, each f32 product went through a temporary and a
+/// widening pass, and the cost fill read twice the bytes (1.7 % fewer instructions under
+/// cachegrind; `fgw_quality` 122 of 128 energies the same, four lower, two higher by at
+/// most 7.6·10⁻⁵ relative, still 8 / 9 of 64 above FGW; 2026-12-21).
+trait Scalar:
+    faer::traits::ComplexField + Copy + Send + Sync + std::ops::Sub<Output = Self> + Pooled
+{
+    /// out (rows×m) ← or += A · B, sequentially.
     fn product(
-        out: &mut [f64],
+        out: &mut [Self],
         a: faer::MatRef<'_, Self>,
         b: faer::MatRef<'_, Self>,
         acc: faer::Accum,
-        scale: f64,
     );
+
+    /// D_A and D_B in this type (f32: in the unit `scale32`).
+    fn distances<'a>(pb: &Problem<'a>) -> (&'a [Self], &'a [Self]);
 }
 
 impl Scalar for f64 {
@@ -238,62 +241,44 @@ impl Scalar for f64 {
         a: faer::MatRef<'_, f64>,
         b: faer::MatRef<'_, f64>,
         acc: faer::Accum,
-        scale: f64,
     ) {
         let dst = faer::MatMut::from_row_major_slice_mut(out, a.nrows(), b.ncols());
-        faer::linalg::matmul::matmul(dst, acc, a, b, scale, faer::Par::Seq);
+        faer::linalg::matmul::matmul(dst, acc, a, b, 1.0, faer::Par::Seq);
+    }
+
+    fn distances<'a>(pb: &Problem<'a>) -> (&'a [f64], &'a [f64]) {
+        (pb.da, pb.db)
     }
 }
 
 impl Scalar for f32 {
     fn product(
-        out: &mut [f64],
+        out: &mut [f32],
         a: faer::MatRef<'_, f32>,
         b: faer::MatRef<'_, f32>,
         acc: faer::Accum,
-        scale: f64,
     ) {
-        // The f32 block, in a buffer of this thread's reused across products (a fresh one
-        // a block was a 38 KB allocation and zeroing, ten a product at m = 300); `Replace`
-        // writes all of it, so stale contents never show. Not a [`Pool`] buffer: the blocks
-        // run on rayon workers, where a per-thread one needs neither the pool's lock nor
-        // passing the pool down to every product.
-        thread_local! {
-            static TMP: std::cell::RefCell<Vec<f32>> = const { std::cell::RefCell::new(Vec::new()) };
-        }
-        TMP.with_borrow_mut(|tmp| {
-            if tmp.len() < out.len() {
-                tmp.resize(out.len(), 0.0);
-            }
-            let tmp = &mut tmp[..out.len()];
-            let dst = faer::MatMut::from_row_major_slice_mut(tmp, a.nrows(), b.ncols());
-            faer::linalg::matmul::matmul(dst, faer::Accum::Replace, a, b, 1.0, faer::Par::Seq);
-            if matches!(acc, faer::Accum::Add) {
-                for (o, &x) in out.iter_mut().zip(tmp.iter()) {
-                    *o += scale * f64::from(x);
-                }
-            } else {
-                for (o, &x) in out.iter_mut().zip(tmp.iter()) {
-                    *o = scale * f64::from(x);
-                }
-            }
-        });
+        let dst = faer::MatMut::from_row_major_slice_mut(out, a.nrows(), b.ncols());
+        faer::linalg::matmul::matmul(dst, acc, a, b, 1.0, faer::Par::Seq);
+    }
+
+    fn distances<'a>(pb: &Problem<'a>) -> (&'a [f32], &'a [f32]) {
+        (pb.da32, pb.db32)
     }
 }
 
-/// out (m×m) ← or += `scale` · A (m×d) · B (d×m), row-major, in fixed row blocks of
-/// `ROW_BLOCK`, each a sequential faer product: the result does not depend on the number of
-/// threads.
+/// out (m×m) ← or += A (m×d) · B (d×m), row-major, in fixed row blocks of `ROW_BLOCK`, each
+/// a sequential faer product: the result does not depend on the number of threads.
 fn block_matmul<T: Scalar>(
-    out: &mut [f64],
-    (a, b, scale): (&[T], &[T], f64),
+    out: &mut [T],
+    (a, b): (&[T], &[T]),
     m: usize,
     d: usize,
     acc: faer::Accum,
 ) {
     if d == 0 {
         if matches!(acc, faer::Accum::Replace) {
-            out.fill(0.0);
+            out.fill(T::zero_impl());
         }
         return;
     }
@@ -304,12 +289,12 @@ fn block_matmul<T: Scalar>(
             let rows = chunk.len() / m;
             let r0 = blk * ROW_BLOCK;
             let aref = faer::MatRef::from_row_major_slice(&a[r0 * d..(r0 + rows) * d], rows, d);
-            T::product(chunk, aref, bref, acc, scale);
+            T::product(chunk, aref, bref, acc);
         });
 }
 
 /// `d / s` in f32 and s, a power of two at or above the largest |d| (1 when all are 0):
-/// the operand of [`Precision::Single`] products, within f32's range whatever the scale
+/// the operand of single-precision products, within f32's range whatever the scale
 /// of the coordinates.
 fn single(d: &[f64], out: &mut Vec<f32>) -> f64 {
     // the largest |d| in eight lanes of plain comparisons (distances: no NaN), which
@@ -562,7 +547,7 @@ impl<T: Pooled> Drop for Buf<'_, T> {
 struct Problem<'a> {
     da: &'a [f64],
     db: &'a [f64],
-    /// D_A / s_A and D_B / s_B rounded to f32, the operands of [`Precision::Single`]
+    /// D_A / s_A and D_B / s_B rounded to f32, the operands of the single-precision
     /// products, and s_A · s_B; the scales are powers of two near the largest distances,
     /// so the products neither overflow nor underflow f32 at any coordinate scale.
     da32: &'a [f32],
@@ -610,37 +595,20 @@ impl<'a> Problem<'a> {
     }
 
     /// G = D_A · Q with Q_kj = D_B[σ_k][j]: G_uj is ∂(½ tr D_A X D_B Xᵀ)/∂X_uj at X = σ.
-    fn gradient(&self, perm: &[usize], prec: Precision) -> Buf<'a> {
+    /// In f64 exact; in f32 G / `scale32`, single precision throughout.
+    fn gradient<T: Scalar>(&self, perm: &[usize]) -> Buf<'a, T> {
         let m = self.m;
+        let (da, db) = T::distances(self);
         let mut g = self.pool.take_overwritten(m * m);
-        match prec {
-            Precision::Exact => {
-                let mut q = self.pool.take(0);
-                gradient_operands(self.da, self.db, m, perm, None, &mut Vec::new(), &mut q.v);
-                block_matmul(&mut g, (self.da, &q, 1.0), m, m, faer::Accum::Replace);
-            }
-            Precision::Single => {
-                let mut q = self.pool.take::<f32>(0);
-                gradient_operands(
-                    self.da32,
-                    self.db32,
-                    m,
-                    perm,
-                    None,
-                    &mut Vec::new(),
-                    &mut q.v,
-                );
-                let s = self.scale32;
-                block_matmul(&mut g, (self.da32, &q, s), m, m, faer::Accum::Replace);
-            }
-        }
+        let mut q = self.pool.take::<T>(0);
+        gradient_operands(da, db, m, perm, None, &mut Vec::new(), &mut q.v);
+        block_matmul(&mut g, (da, &q), m, m, faer::Accum::Replace);
         g
     }
 
     /// G of `old` made the G of `new`: an O(m²d) update when d entries differ, a full product
-    /// when that is cheaper. G is as exact as the product of `prec` (an exact G updated in
-    /// single precision is a single-precision one).
-    fn update_gradient(&self, g: &mut Buf<'a>, old: &[usize], new: &[usize], prec: Precision) {
+    /// when that is cheaper.
+    fn update_gradient<T: Scalar>(&self, g: &mut Buf<'a, T>, old: &[usize], new: &[usize]) {
         let m = self.m;
         let changed: Vec<usize> = (0..m).filter(|&k| new[k] != old[k]).collect();
         let d = changed.len();
@@ -648,23 +616,22 @@ impl<'a> Problem<'a> {
             return;
         }
         if d * GRADIENT_UPDATE_MAX_DEN > m * GRADIENT_UPDATE_MAX_NUM {
-            *g = self.gradient(new, prec);
+            *g = self.gradient(new);
             return;
         }
         // G += D_A[:, changed] · (D_B[σ'_changed] − D_B[σ_changed]): an m×d by d×m product
-        let old = Some((old, &changed[..]));
-        match prec {
-            Precision::Exact => {
-                let (mut cols, mut delta) = (self.pool.take(0), self.pool.take(0));
-                gradient_operands(self.da, self.db, m, new, old, &mut cols.v, &mut delta.v);
-                block_matmul(g, (&cols, &delta, 1.0), m, d, faer::Accum::Add);
-            }
-            Precision::Single => {
-                let (mut cols, mut delta) = (self.pool.take::<f32>(0), self.pool.take::<f32>(0));
-                gradient_operands(self.da32, self.db32, m, new, old, &mut cols.v, &mut delta.v);
-                block_matmul(g, (&cols, &delta, self.scale32), m, d, faer::Accum::Add);
-            }
-        }
+        let (da, db) = T::distances(self);
+        let (mut cols, mut delta) = (self.pool.take::<T>(0), self.pool.take::<T>(0));
+        gradient_operands(
+            da,
+            db,
+            m,
+            new,
+            Some((old, &changed[..])),
+            &mut cols.v,
+            &mut delta.v,
+        );
+        block_matmul(g, (&cols, &delta), m, d, faer::Accum::Add);
     }
 }
 
@@ -693,11 +660,39 @@ struct Search<'a> {
     prices: Option<Prices>,
 }
 
+/// An exact gradient G and the permutation it belongs to: what a kick's gradients are
+/// updated from.
+#[derive(Clone, Copy)]
+struct Anchor<'s, 'a> {
+    pb: Problem<'a>,
+    g: &'s [f64],
+    perm: &'s [usize],
+}
+
+impl<'a> Anchor<'_, 'a> {
+    /// The exact G at `perm`, updated from the anchor's.
+    fn gradient_at(&self, perm: &[usize]) -> Buf<'a> {
+        let mut g = self.pb.pool.copy(self.g);
+        self.pb.update_gradient(&mut g, self.perm, perm);
+        g
+    }
+
+    /// Frank–Wolfe's single-precision G at `perm` (see [`Problem::gradient`]), from the
+    /// anchor's rounded and updated in f32.
+    fn gradient32_at(&self, perm: &[usize]) -> Buf<'a, f32> {
+        let inv = 1.0 / self.pb.scale32;
+        let mut g = self.pb.pool.take::<f32>(0);
+        g.v.extend(self.g.iter().map(|&x| (x * inv) as f32));
+        self.pb.update_gradient(&mut g, self.perm, perm);
+        g
+    }
+}
+
 impl<'a> Search<'a> {
     /// The state at σ, from G = D_A · D_B[σ, :] (computed when not given), O(m²) given G.
     fn new(pb: Problem<'a>, perm: Vec<usize>, g: Option<Buf<'a>>, params: EnergyParams) -> Self {
         let m = perm.len();
-        let g = g.unwrap_or_else(|| pb.gradient(&perm, Precision::Exact));
+        let g = g.unwrap_or_else(|| pb.gradient(&perm));
         let mut s = Search {
             m,
             params,
@@ -717,11 +712,13 @@ impl<'a> Search<'a> {
         s
     }
 
-    /// The gradient G at another permutation, from the stored (exact) one.
-    fn gradient_at(&self, perm: &[usize], prec: Precision) -> Buf<'a> {
-        let mut g = self.pb.pool.copy(&self.g);
-        self.pb.update_gradient(&mut g, &self.g_perm, perm, prec);
-        g
+    /// The stored exact G and the permutation it belongs to.
+    fn anchor(&self) -> Anchor<'_, 'a> {
+        Anchor {
+            pb: self.pb,
+            g: &self.g,
+            perm: &self.g_perm,
+        }
     }
 
     /// Recompute everything from σ (= `g_perm`) and G, O(m²). With M_uv = G_{u,σ_v}
@@ -1187,7 +1184,8 @@ struct FwLimits {
 /// spent on it.
 struct Relaxed<'a> {
     perm: Vec<usize>,
-    g: Buf<'a>,
+    /// G / `scale32` in single precision (see [`Problem::gradient`])
+    g: Buf<'a, f32>,
     prices: Option<Prices>,
     e: f64,
     laps: usize,
@@ -1199,7 +1197,7 @@ struct Relaxed<'a> {
 fn frank_wolfe<'a>(
     pb: Problem<'a>,
     perm: Vec<usize>,
-    g: Option<Buf<'a>>,
+    g: Option<Buf<'a, f32>>,
     prices: Option<Prices>,
     params: EnergyParams,
     lim: FwLimits,
@@ -1208,7 +1206,7 @@ fn frank_wolfe<'a>(
     let base = (1.0 - params.beta) / m as f64;
     let (mut f, l) = pb.terms(&perm);
     let mut r = Relaxed {
-        g: g.unwrap_or_else(|| pb.gradient(&perm, Precision::Single)),
+        g: g.unwrap_or_else(|| pb.gradient(&perm)),
         perm,
         prices,
         e: params.combine(f, l, m),
@@ -1224,21 +1222,22 @@ fn frank_wolfe<'a>(
         };
         // the cost bounds in the same pass (the LAP needs them), in 8 lanes as `min_max`
         let mut acc = Bounds8::new();
-        let (a, b) = (-4.0 * w, params.beta);
+        // G is kept in the unit scale32
+        let (a, b) = (-4.0 * w * pb.scale32, params.beta);
         let mut cch = cost.chunks_exact_mut(8);
         let mut gch = r.g.chunks_exact(8);
         let mut pch = pb.c.chunks_exact(8);
         for ((ck, gk), pk) in (&mut cch).zip(&mut gch).zip(&mut pch) {
             let mut v = [0.0; 8];
             for k in 0..8 {
-                v[k] = a * gk[k] + b * pk[k];
+                v[k] = a * f64::from(gk[k]) + b * pk[k];
             }
             ck.copy_from_slice(&v);
             acc.add(&v);
         }
         let (ct, gt, pt) = (cch.into_remainder(), gch.remainder(), pch.remainder());
         for ((ck, &gk), &pk) in ct.iter_mut().zip(gt).zip(pt) {
-            *ck = a * gk + b * pk;
+            *ck = a * f64::from(gk) + b * pk;
         }
         acc.add(ct);
         let bounds = acc.finish();
@@ -1277,7 +1276,7 @@ fn frank_wolfe<'a>(
         } else {
             r.prices = p;
         }
-        pb.update_gradient(&mut r.g, &r.perm, &next, Precision::Single);
+        pb.update_gradient(&mut r.g, &r.perm, &next);
         let gain = (e - en) / e.abs().max(f64::MIN_POSITIVE);
         r.perm = next;
         r.e = en;
@@ -1295,16 +1294,36 @@ fn swap_search<'a>(
     pb: Problem<'a>,
     params: EnergyParams,
     r: Relaxed<'a>,
-    near: Option<&Search<'a>>,
+    near: Option<Anchor<'_, 'a>>,
 ) -> (Search<'a>, usize) {
     let g = match near {
-        Some(n) => n.gradient_at(&r.perm, Precision::Exact),
-        None => pb.gradient(&r.perm, Precision::Exact),
+        Some(n) => n.gradient_at(&r.perm),
+        None => pb.gradient(&r.perm),
     };
     let mut s = Search::new(pb, r.perm, Some(g), params);
     s.prices = r.prices;
     let sw = s.descend();
     (s, r.laps + sw)
+}
+
+/// Kicked permutations repaired side by side: Frank–Wolfe from the anchor's gradient (updated
+/// in single precision) and `prices`, then the swap search from the anchor's exact G.
+fn repair_kicks<'a>(
+    pb: Problem<'a>,
+    params: EnergyParams,
+    lim: FwLimits,
+    anchor: Anchor<'_, 'a>,
+    prices: &Option<Prices>,
+    perms: Vec<Vec<usize>>,
+) -> Vec<(Search<'a>, usize)> {
+    perms
+        .into_par_iter()
+        .map(|perm| {
+            let g = anchor.gradient32_at(&perm);
+            let r = frank_wolfe(pb, perm, Some(g), prices.clone(), params, lim);
+            swap_search(pb, params, r, Some(anchor))
+        })
+        .collect()
 }
 
 /// The k nearest neighbours of point i in A (including i), by D_A.
@@ -1399,6 +1418,30 @@ impl Assigner for Greedy {
             let (f, l) = pb.terms(&lap);
             Ok(Some((lap, params.combine(f, l, m))))
         };
+        // Kick rounds (module documentation, 4.): in batches from the same incumbent,
+        // repaired side by side (a fixed pairing, so the result does not depend on the number
+        // of threads): shuffle the targets of a random point's k nearest neighbours, then
+        // Frank–Wolfe (from the incumbent's gradient, updated) and the swap search repair
+        // the rest.
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let k = self.neighbourhood.unwrap_or((m / 3).max(8)).min(m);
+        let rounds = self.rounds.unwrap_or(if m <= SMALL { 2 } else { 0 });
+        let mut done = 0;
+        let kick = |rng: &mut ChaCha8Rng, base: &[usize], batch: usize| -> Vec<Vec<usize>> {
+            (0..batch)
+                .map(|_| {
+                    let mut perm = base.to_vec();
+                    let centre = rng.random_range(0..m);
+                    let group = neighbours(&da, m, centre, k);
+                    for t in (1..group.len()).rev() {
+                        let q = rng.random_range(0..=t);
+                        perm.swap(group[q], group[t]);
+                    }
+                    perm
+                })
+                .collect()
+        };
+        let kick_limits = limits(KICK_FW_STEPS);
         let mut best: Option<Search<'_>> = None;
         let mut lap = None;
         if self.barycenter_start && m <= PAPER_START_MAX {
@@ -1469,11 +1512,53 @@ impl Assigner for Greedy {
                 },
                 fgw_path,
             );
-            lap = Some(l?);
+            let l = l?;
             iterations += x.laps + y.laps;
-            let (s, k) = search(if y.e < x.e { y } else { x });
-            iterations += k;
-            best = Some(s);
+            let w = if y.e < x.e { y } else { x };
+            if rounds > 0 && l.as_ref().is_none_or(|(_, e_lap)| *e_lap >= w.e) {
+                // The LAP start cannot win (it would have to beat the searched energy, which
+                // is at most w's): the first kicks are drawn from w itself and repaired beside
+                // w's swap search, all from w's exact G, so that the search's O(m²) passes do
+                // not leave a thread idle between the starts and the kicks. (Before, kicks
+                // came from the searched w; a timeline at n = 300 had that search at about
+                // 3 ms of 25, its par_iter passes too fine to keep both threads busy.
+                // `greedy_profile` eight interleaved pairs of 31 runs: lower in 7; 1.5 % more
+                // instructions; `fgw_quality` 125 of 128 energies the same, two lower, one
+                // higher by 2.5·10⁻⁵ relative; the Fig. 8 metrics and recovery unchanged;
+                // 2026-12-21.)
+                let g = pb.gradient(&w.perm);
+                let batch = rounds.min(KICKS_PER_BATCH);
+                let perms = kick(&mut rng, &w.perm, batch);
+                let anchor = Anchor {
+                    pb,
+                    g: &g,
+                    perm: &w.perm,
+                };
+                let ((mut s, sw), trials) = rayon::join(
+                    || {
+                        let mut s = Search::new(pb, w.perm.clone(), Some(pb.pool.copy(&g)), params);
+                        s.prices = w.prices.clone();
+                        let sw = s.descend();
+                        (s, sw)
+                    },
+                    || repair_kicks(pb, params, kick_limits, anchor, &w.prices, perms),
+                );
+                iterations += w.laps + sw;
+                for (trial, steps) in trials {
+                    iterations += steps;
+                    if trial.energy() < s.energy() - ACCEPT_TOL * s.energy().abs() {
+                        s = trial;
+                    }
+                }
+                done = batch;
+                lap = Some(None);
+                best = Some(s);
+            } else {
+                lap = Some(l);
+                let (s, k) = search(w);
+                iterations += k;
+                best = Some(s);
+            }
         } else if self.barycenter_start {
             // above m = 400 one relaxation start: each costs more than it gains there
             let (x, steps) = run(centrality_match(&da, &db, m), None, usize::MAX);
@@ -1520,36 +1605,10 @@ impl Assigner for Greedy {
             }
         };
 
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        let k = self.neighbourhood.unwrap_or((m / 3).max(8)).min(m);
-        let rounds = self.rounds.unwrap_or(if m <= SMALL { 2 } else { 0 });
-        let mut done = 0;
         while done < rounds {
-            // Kicks in pairs from the same incumbent, repaired side by side (a fixed pairing,
-            // so the result does not depend on the number of threads): shuffle the targets
-            // of a random point's k nearest neighbours, then Frank–Wolfe (from the
-            // incumbent's gradient, updated) and the swap search repair the rest.
             let batch = (rounds - done).min(KICKS_PER_BATCH);
-            let kicks: Vec<(Vec<usize>, Vec<usize>)> = (0..batch)
-                .map(|_| {
-                    let mut perm = best.perm.clone();
-                    let centre = rng.random_range(0..m);
-                    let group = neighbours(&da, m, centre, k);
-                    for t in (1..group.len()).rev() {
-                        let q = rng.random_range(0..=t);
-                        perm.swap(group[q], group[t]);
-                    }
-                    (perm, group)
-                })
-                .collect();
-            let trials: Vec<(Search<'_>, usize)> = kicks
-                .into_par_iter()
-                .map(|(perm, _group)| {
-                    let g = best.gradient_at(&perm, Precision::Single);
-                    let r = relax(perm, Some(g), best.prices.clone(), KICK_FW_STEPS);
-                    swap_search(pb, params, r, Some(&best))
-                })
-                .collect();
+            let perms = kick(&mut rng, &best.perm, batch);
+            let trials = repair_kicks(pb, params, kick_limits, best.anchor(), &best.prices, perms);
             for (trial, steps) in trials {
                 iterations += steps;
                 if trial.energy() < best.energy() - ACCEPT_TOL * best.energy().abs() {
@@ -1634,7 +1693,7 @@ mod tests {
     }
 
     #[test]
-    fn gradients_of_both_precisions_match_a_direct_sum() {
+    fn gradients_of_both_precisions_and_their_updates_match_a_direct_sum() {
         // G_uj = Σ_k DA_uk DB_{σ_k j}, summed directly: the oracle of the blocked products
         // and of their O(m²d) updates (few and many changes, the latter a full product).
         let m = 70;
@@ -1673,23 +1732,38 @@ mod tests {
                 .fold(0.0f64, |w, (x, y)| w.max((x - y).abs()))
                 / scale
         };
-        for (prec, tol) in [(Precision::Exact, 1e-13), (Precision::Single, 1e-5)] {
-            let old = shuffled(&mut rng, (0..m).collect(), 200);
-            let g = pb.gradient(&old, prec);
-            assert!(worst(&g, &direct(&old)) < tol, "{prec:?} product");
-            for swaps in [1, 5, 40] {
-                let new = shuffled(&mut rng, old.clone(), swaps);
-                let mut h = pool.copy(&g);
-                pb.update_gradient(&mut h, &old, &new, prec);
-                assert!(
-                    worst(&h, &direct(&new)) < tol,
-                    "{prec:?} update, {swaps} swaps"
-                );
-            }
-        }
+        let old = shuffled(&mut rng, (0..m).collect(), 200);
+        let g = pb.gradient::<f64>(&old);
+        assert!(worst(&g, &direct(&old)) < 1e-13, "f64 product");
+        // f32: G / scale32, single precision throughout
+        let s = pb.scale32;
+        let widen = |g: &[f32]| g.iter().map(|&x| s * f64::from(x)).collect::<Vec<f64>>();
+        let g32 = pb.gradient::<f32>(&old);
+        let exact = direct(&old);
+        assert!(worst(&widen(&g32), &exact) < 1e-5, "f32 product");
         // single precision is what it says: not exact
-        let g = pb.gradient(&(0..m).collect::<Vec<_>>(), Precision::Single);
-        assert!(worst(&g, &direct(&(0..m).collect::<Vec<_>>())) > 1e-12);
+        assert!(worst(&widen(&g32), &exact) > 1e-12);
+        let anchor = Anchor {
+            pb,
+            g: &g,
+            perm: &old,
+        };
+        for swaps in [1, 5, 40] {
+            let new = shuffled(&mut rng, old.clone(), swaps);
+            let want = direct(&new);
+            let mut h = pool.copy(&g);
+            pb.update_gradient(&mut h, &old, &new);
+            assert!(worst(&h, &want) < 1e-13, "f64 update, {swaps} swaps");
+            let mut h32 = pool.copy(&g32);
+            pb.update_gradient(&mut h32, &old, &new);
+            assert!(
+                worst(&widen(&h32), &want) < 1e-5,
+                "f32 update, {swaps} swaps"
+            );
+            assert!(worst(&anchor.gradient_at(&new), &want) < 1e-13);
+            let h32 = anchor.gradient32_at(&new);
+            assert!(worst(&widen(&h32), &want) < 1e-5, "f32 from the anchor");
+        }
     }
 
     #[test]
