@@ -1204,7 +1204,7 @@ fn frank_wolfe<'a>(
 ) -> Relaxed<'a> {
     let m = pb.m;
     let base = (1.0 - params.beta) / m as f64;
-    let (mut f, l) = pb.terms(&perm);
+    let (mut f, mut l) = pb.terms(&perm);
     let mut r = Relaxed {
         g: g.unwrap_or_else(|| pb.gradient(&perm)),
         perm,
@@ -1245,9 +1245,15 @@ fn frank_wolfe<'a>(
         let (mut next, p) = lap_step(&cost, bounds, m, warm);
         let p = p.map(|p| Prices { p, w });
         r.laps += 1;
-        let (mut fn_, mut ln) = pb.terms(&next);
-        let mut en = params.combine(fn_, ln, m);
         let e = r.e;
+        // the same permutation: the same terms, no O(m²) pass (on the n = 300 bench
+        // instance, two of the 18 auctions and most confirming LAPs)
+        let (mut fn_, mut ln) = if next == r.perm {
+            (f, l)
+        } else {
+            pb.terms(&next)
+        };
+        let mut en = params.combine(fn_, ln, m);
         if en >= e - ACCEPT_TOL * e.abs() {
             if !lim.confirm {
                 r.prices = p;
@@ -1268,7 +1274,11 @@ fn frank_wolfe<'a>(
                 Err(_) => break,
             };
             r.laps += 1;
-            (fn_, ln) = pb.terms(&next);
+            (fn_, ln) = if next == r.perm {
+                (f, l)
+            } else {
+                pb.terms(&next)
+            };
             en = params.combine(fn_, ln, m);
             if en >= e - ACCEPT_TOL * e.abs() {
                 break;
@@ -1280,7 +1290,7 @@ fn frank_wolfe<'a>(
         let gain = (e - en) / e.abs().max(f64::MIN_POSITIVE);
         r.perm = next;
         r.e = en;
-        f = fn_;
+        (f, l) = (fn_, ln);
         if gain < lim.tol {
             break;
         }
