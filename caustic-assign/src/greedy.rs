@@ -12,9 +12,9 @@
 //!    from the auction's prices, so few augmentations). The gradient G = `D_A · D_B[σ, :]` is
 //!    one matrix product, or an O(m²d) update when d entries of σ changed; it is carried from
 //!    one stage to the next (it does not depend on the norm) instead of being recomputed.
-//!    Frank–Wolfe's products run in single precision, on distances in a power-of-two unit
-//!    (its LAPs are only ε-optimal, with ε far above f32 rounding); the swap search gets an
-//!    exact G, by an f64 product or an f64 update of the incumbent's.
+//!    Frank–Wolfe's products, and the G it carries, are single precision, on distances in a
+//!    power-of-two unit (its LAPs are only ε-optimal, with ε far above f32 rounding); the
+//!    swap search gets an exact G, by an f64 product or an f64 update of the incumbent's.
 //! 2. **Starts.** The centrality match (the first FW step from the barycenter J/m when
 //!    displacement is ignored: the gradient is rank one, so it matches points by the rank of
 //!    their total distance to the rest of their set); for m ≤ 128 also the barycenter step with
@@ -38,12 +38,11 @@
 //!    Frank–Wolfe, from the incumbent's G (updated) and LAP prices, and the swap search; keep
 //!    the result when it lowers E. For 128 < m ≤ 400 the first two are drawn from the better
 //!    start's Frank–Wolfe result itself and repaired beside its swap search (when the LAP
-//!    start cannot win), so that no thread waits on that search's O(m²) passes.
-//!    Seeded, a fixed number of rounds and a fixed pairing, so
-//!    the result depends on neither timing nor thread count. (It may depend on the CPU, which
-//!    no test here covers: faer picks its matrix-product kernels by instruction set, AVX2 or
-//!    AVX-512, whose blocking may round G differently in the last bits, and that can steer a
-//!    LAP or a swap elsewhere.)
+//!    start cannot win), so that no thread waits on that search's O(m²) passes. Seeded, a
+//!    fixed number of rounds and a fixed pairing, so the result depends on neither timing
+//!    nor thread count. (It may depend on the CPU, which no test here covers: faer picks its
+//!    matrix-product kernels by instruction set, AVX2 or AVX-512, whose blocking may round G
+//!    differently in the last bits, and that can steer a LAP or a swap elsewhere.)
 //!
 //! E is recomputed from scratch at every start and at the end; a swap is accepted only when
 //! its exact delta is below −10⁻¹² · E. The m×m work buffers of one assignment are recycled
