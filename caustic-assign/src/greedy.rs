@@ -1522,8 +1522,9 @@ impl Assigner for Greedy {
                 fgw_path,
             );
             let l = l?;
-            iterations += x.laps + y.laps;
-            let w = if y.e < x.e { y } else { x };
+            // the winner's LAPs are counted with its swaps below
+            let (w, other_laps) = if y.e < x.e { (y, x.laps) } else { (x, y.laps) };
+            iterations += other_laps;
             if rounds > 0 && l.as_ref().is_none_or(|(_, e_lap)| *e_lap >= w.e) {
                 // The LAP start cannot win (it would have to beat the searched energy, which
                 // is at most w's): the first kicks are drawn from w itself and repaired beside
