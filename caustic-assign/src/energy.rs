@@ -9,6 +9,7 @@
 
 use crate::error::MAX_COORDINATE;
 use crate::{AssignError, Point, Side};
+use faer::traits::pulp::{Arch, Simd, WithSimd};
 
 /// Which matrix norm measures structure distortion S.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
@@ -302,8 +303,36 @@ pub(crate) fn energy_unchecked(
 
 /// Σ_k (a1_k − a2_k)(b1_k − b2_k), with four independent accumulators (a fixed order, so the
 /// result is reproducible).
+///
+/// Compiled for the widest SIMD this CPU has, by pulp's runtime dispatch (as the auction's
+/// row scans): the loop is plain scalar code, which the compiler vectorizes only as wide as
+/// the target allows, and the workspace builds for baseline x86-64 (SSE2). The bits of the
+/// result are the same either way (neither reassociation nor FMA contraction is allowed),
+/// only the vector width changes. The body must be inlined into the dispatched function
+/// (`#[inline(always)]` on `with_simd` and what it calls): a closure handed to
+/// `Arch::dispatch` stayed a call of its own, compiled for the baseline. `greedy` at
+/// n = 300 under cachegrind (1 thread, AVX2 code): 613.9M → 587.6M instructions with this,
+/// Frank–Wolfe's cost fill and the swap search's row updates and scans dispatched the same
+/// way. (Building the whole workspace for x86-64-v3 instead: 571.1M, and `greedy_profile`
+/// lower in 12 of 12 interleaved pairs, ratio 0.91; but `fcp_noise` at 100k was slower in
+/// 12 of 16 pairs, by about 5 %, with 5.4 % fewer instructions, and binaries would need
+/// AVX2; 2026-12-21.)
 #[inline]
 pub(crate) fn diff_dot(a1: &[f64], a2: &[f64], b1: &[f64], b2: &[f64]) -> f64 {
+    struct Op<'a>([&'a [f64]; 4]);
+    impl WithSimd for Op<'_> {
+        type Output = f64;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) -> f64 {
+            let [a1, a2, b1, b2] = self.0;
+            diff_dot_scalar(a1, a2, b1, b2)
+        }
+    }
+    Arch::new().dispatch(Op([a1, a2, b1, b2]))
+}
+
+#[inline(always)]
+fn diff_dot_scalar(a1: &[f64], a2: &[f64], b1: &[f64], b2: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let n = a1.len().min(a2.len()).min(b1.len()).min(b2.len());
     let body = n - n % 4;

@@ -48,6 +48,7 @@
 //! its exact delta is below −10⁻¹² · E. The m×m work buffers of one assignment are recycled
 //! (fresh ones cost their page faults, about as much as a pass over them).
 
+use faer::traits::pulp::{Arch, Simd, WithSimd};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -831,10 +832,13 @@ impl<'a> Search<'a> {
                 if u == r || u == s {
                     return;
                 }
-                let (xu, yu) = (x[u], y[u]);
-                for ((d, &xv), &yv) in row.iter_mut().zip(&x[u + 1..]).zip(&y[u + 1..]) {
-                    *d -= 4.0 * (xu - xv) * (yu - yv);
-                }
+                Arch::new().dispatch(Rank2 {
+                    row,
+                    xu: x[u],
+                    yu: y[u],
+                    x: &x[u + 1..],
+                    y: &y[u + 1..],
+                });
             });
         // pairs touching r or s: recompute, the two of each k side by side
         let pair = |k: usize, t: usize| if k < t { (k, t) } else { (t, k) };
@@ -876,12 +880,13 @@ impl<'a> Search<'a> {
             .into_par_iter()
             .zip(tri_rows(&self.dl, m))
             .enumerate()
-            .map(
-                |(u, (dfrow, dlrow))| match row_argmin(dfrow, dlrow, |df, dl| wf * df + wl * dl) {
+            .map(|(u, (dfrow, dlrow))| {
+                let score = |df, dl| wf * df + wl * dl;
+                match Arch::new().dispatch(RowMin(dfrow, dlrow, score)) {
                     Some((sc, w)) => (sc, u, u + 1 + w),
                     None => (f64::INFINITY, u, u),
-                },
-            )
+                }
+            })
             .reduce(|| (f64::INFINITY, usize::MAX, usize::MAX), min_pair)
     }
 
@@ -894,7 +899,8 @@ impl<'a> Search<'a> {
             .zip(tri_rows(&self.dl, m))
             .enumerate()
             .map(|(u, (dfrow, dlrow))| {
-                match row_argmin(dfrow, dlrow, |df, dl| delta_energy(&params, f, df, dl, m)) {
+                let score = |df, dl| delta_energy(&params, f, df, dl, m);
+                match Arch::new().dispatch(RowMin(dfrow, dlrow, score)) {
                     Some((sc, w)) => (sc, u, u + 1 + w),
                     None => (f64::INFINITY, u, u),
                 }
@@ -927,6 +933,38 @@ impl<'a> Search<'a> {
             self.apply(cand.1, cand.2);
             steps += 1;
         }
+    }
+}
+
+/// One row of the swap search's rank-2 update, `d_v −= 4 (x_u − x_v)(y_u − y_v)`, compiled for
+/// the widest SIMD this CPU has (see [`crate::energy::diff_dot`]).
+struct Rank2<'a> {
+    row: &'a mut [f64],
+    xu: f64,
+    yu: f64,
+    x: &'a [f64],
+    y: &'a [f64],
+}
+
+impl WithSimd for Rank2<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _: S) {
+        let Rank2 { row, xu, yu, x, y } = self;
+        for ((d, &xv), &yv) in row.iter_mut().zip(x).zip(y) {
+            *d -= 4.0 * (xu - xv) * (yu - yv);
+        }
+    }
+}
+
+/// [`row_argmin`] compiled for the widest SIMD this CPU has (see [`crate::energy::diff_dot`]).
+struct RowMin<'a, F>(&'a [f64], &'a [f64], F);
+
+impl<F: Fn(f64, f64) -> f64> WithSimd for RowMin<'_, F> {
+    type Output = Option<(f64, usize)>;
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _: S) -> Self::Output {
+        row_argmin(self.0, self.1, self.2)
     }
 }
 
@@ -1220,26 +1258,8 @@ fn frank_wolfe<'a>(
             Norm::Frobenius => break,
         };
         // the cost bounds in the same pass (the LAP needs them), in 8 lanes as `min_max`
-        let mut acc = Bounds8::new();
         // G is kept in the unit scale32
-        let (a, b) = (-4.0 * w * pb.scale32, params.beta);
-        let mut cch = cost.chunks_exact_mut(8);
-        let mut gch = r.g.chunks_exact(8);
-        let mut pch = pb.c.chunks_exact(8);
-        for ((ck, gk), pk) in (&mut cch).zip(&mut gch).zip(&mut pch) {
-            let mut v = [0.0; 8];
-            for k in 0..8 {
-                v[k] = a * f64::from(gk[k]) + b * pk[k];
-            }
-            ck.copy_from_slice(&v);
-            acc.add(&v);
-        }
-        let (ct, gt, pt) = (cch.into_remainder(), gch.remainder(), pch.remainder());
-        for ((ck, &gk), &pk) in ct.iter_mut().zip(gt).zip(pt) {
-            *ck = a * f64::from(gk) + b * pk;
-        }
-        acc.add(ct);
-        let bounds = acc.finish();
+        let bounds = fill_costs(&mut cost, &r.g, pb.c, -4.0 * w * pb.scale32, params.beta);
         let warm = r.prices.take().map(|pr| pr.rescaled(w));
         let (mut next, p) = lap_step(&cost, bounds, m, warm);
         let p = p.map(|p| Prices { p, w });
@@ -1295,6 +1315,45 @@ fn frank_wolfe<'a>(
         }
     }
     r
+}
+
+/// cost ← a·G + b·C and the (min, max) of the costs (the LAP needs them) in the same pass, in
+/// 8 lanes as `min_max`, compiled for the widest SIMD this CPU has (see
+/// [`crate::energy::diff_dot`]).
+fn fill_costs(cost: &mut [f64], g: &[f32], c: &[f64], a: f64, b: f64) -> (f64, f64) {
+    struct Op<'a> {
+        cost: &'a mut [f64],
+        g: &'a [f32],
+        c: &'a [f64],
+        a: f64,
+        b: f64,
+    }
+    impl WithSimd for Op<'_> {
+        type Output = (f64, f64);
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) -> (f64, f64) {
+            let Op { cost, g, c, a, b } = self;
+            let mut acc = Bounds8::new();
+            let mut cch = cost.chunks_exact_mut(8);
+            let mut gch = g.chunks_exact(8);
+            let mut pch = c.chunks_exact(8);
+            for ((ck, gk), pk) in (&mut cch).zip(&mut gch).zip(&mut pch) {
+                let mut v = [0.0; 8];
+                for k in 0..8 {
+                    v[k] = a * f64::from(gk[k]) + b * pk[k];
+                }
+                ck.copy_from_slice(&v);
+                acc.add(&v);
+            }
+            let (ct, gt, pt) = (cch.into_remainder(), gch.remainder(), pch.remainder());
+            for ((ck, &gk), &pk) in ct.iter_mut().zip(gt).zip(pt) {
+                *ck = a * f64::from(gk) + b * pk;
+            }
+            acc.add(ct);
+            acc.finish()
+        }
+    }
+    Arch::new().dispatch(Op { cost, g, c, a, b })
 }
 
 /// The swap search from a Frank–Wolfe result: (state at the local minimum, LAPs + swaps).

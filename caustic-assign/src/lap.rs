@@ -116,6 +116,7 @@ pub(crate) struct Bounds8 {
 }
 
 impl Bounds8 {
+    #[inline(always)]
     pub(crate) fn new() -> Self {
         Self {
             lo: [f64::INFINITY; 8],
@@ -132,6 +133,7 @@ impl Bounds8 {
         }
     }
 
+    #[inline(always)]
     pub(crate) fn finish(&self) -> (f64, f64) {
         (
             self.lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
