@@ -1257,7 +1257,6 @@ fn frank_wolfe<'a>(
             Norm::Frobenius if f > 0.0 => base / (2.0 * f.sqrt()),
             Norm::Frobenius => break,
         };
-        // the cost bounds in the same pass (the LAP needs them), in 8 lanes as `min_max`
         // G is kept in the unit scale32
         let bounds = fill_costs(&mut cost, &r.g, pb.c, -4.0 * w * pb.scale32, params.beta);
         let warm = r.prices.take().map(|pr| pr.rescaled(w));
