@@ -1266,11 +1266,10 @@ fn frank_wolfe<'a>(
         let e = r.e;
         // the same permutation: the same terms, no O(m²) pass (on the n = 300 bench
         // instance, two of the 18 auctions and most confirming LAPs)
-        let (mut fn_, mut ln) = if next == r.perm {
-            (f, l)
-        } else {
-            pb.terms(&next)
+        let terms_of = |next: &[usize], perm: &[usize], f, l| {
+            if next == perm { (f, l) } else { pb.terms(next) }
         };
+        let (mut fn_, mut ln) = terms_of(&next, &r.perm, f, l);
         let mut en = params.combine(fn_, ln, m);
         if en >= e - ACCEPT_TOL * e.abs() {
             if !lim.confirm {
@@ -1292,11 +1291,7 @@ fn frank_wolfe<'a>(
                 Err(_) => break,
             };
             r.laps += 1;
-            (fn_, ln) = if next == r.perm {
-                (f, l)
-            } else {
-                pb.terms(&next)
-            };
+            (fn_, ln) = terms_of(&next, &r.perm, f, l);
             en = params.combine(fn_, ln, m);
             if en >= e - ACCEPT_TOL * e.abs() {
                 break;
@@ -1371,6 +1366,19 @@ fn swap_search<'a>(
     s.prices = r.prices;
     let sw = s.descend();
     (s, r.laps + sw)
+}
+
+/// Replace `best` by each trial, in order, that lowers its energy by more than the acceptance
+/// tolerance; returns the trials' LAPs and swaps.
+fn keep_better<'a>(best: &mut Search<'a>, trials: Vec<(Search<'a>, usize)>) -> usize {
+    let mut steps = 0;
+    for (trial, k) in trials {
+        steps += k;
+        if trial.energy() < best.energy() - ACCEPT_TOL * best.energy().abs() {
+            *best = trial;
+        }
+    }
+    steps
 }
 
 /// Kicked permutations repaired side by side: Frank–Wolfe from the anchor's gradient (updated
@@ -1612,12 +1620,7 @@ impl Assigner for Greedy {
                     || repair_kicks(pb, params, kick_limits, anchor, &w.prices, perms),
                 );
                 iterations += w.laps + sw;
-                for (trial, steps) in trials {
-                    iterations += steps;
-                    if trial.energy() < s.energy() - ACCEPT_TOL * s.energy().abs() {
-                        s = trial;
-                    }
-                }
+                iterations += keep_better(&mut s, trials);
                 done = batch;
                 lap = Some(None);
                 best = Some(s);
@@ -1677,12 +1680,7 @@ impl Assigner for Greedy {
             let batch = (rounds - done).min(KICKS_PER_BATCH);
             let perms = kick(&mut rng, &best.perm, batch);
             let trials = repair_kicks(pb, params, kick_limits, best.anchor(), &best.prices, perms);
-            for (trial, steps) in trials {
-                iterations += steps;
-                if trial.energy() < best.energy() - ACCEPT_TOL * best.energy().abs() {
-                    best = trial;
-                }
-            }
+            iterations += keep_better(&mut best, trials);
             done += batch;
         }
         let perm = best.perm.clone();
