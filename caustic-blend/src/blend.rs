@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use std::sync::OnceLock;
 use std::time::Instant;
 
-use caustic_assign::{AssignInfo, Assigner, Greedy};
+use caustic_assign::{AssignInfo, Assigner, Assignment, Greedy, PaperGreedy};
 use caustic_rbf::{RbfError, ThinPlateSpline, Tps};
 use caustic_refine::{
     Bidirectional, FarthestClosest, InverseCdf, Matching, RandomPermutation, Refiner,
@@ -21,8 +21,8 @@ use crate::path::{Path, linear};
 use crate::seed::{Stream, derive};
 use crate::target::KeyFrame;
 use crate::{
-    AssignMethod, BlendError, BlendParams, Photons, Point, RefineMethod, Target, What,
-    params::MIN_SUBSET,
+    AssignMethod, BlendError, BlendParams, Photons, Point, RefineMethod, SubsetOptimizer, Target,
+    What, params::MIN_SUBSET,
 };
 
 /// Points per parallel task in the per-photon passes (fixed, so results do not depend on
@@ -208,10 +208,7 @@ impl Blend {
         info.subset = n;
         info.seconds_subsets = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let assignment = Greedy::new()
-            .beta(p.beta)
-            .seed(derive(p.seed, Stream::Greedy, 0))
-            .assign(&centers, &targets)?;
+        let assignment = assign_subsets(p, 0, &centers, &targets)?;
         info.seconds_assign = t.elapsed().as_secs_f64();
         info.assign = Some(assignment.info.clone());
         let t = Instant::now();
@@ -295,10 +292,7 @@ impl Blend {
         };
         let t = Instant::now();
         let targets = self.subset_targets(&fit.draw, key)?;
-        let assignment = Greedy::new()
-            .beta(self.params.beta)
-            .seed(derive(self.params.seed, Stream::Greedy, key as u64))
-            .assign(&fit.centers, &targets)?;
+        let assignment = assign_subsets(&self.params, key, &fit.centers, &targets)?;
         let seconds_assign = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let values: Vec<Point> = assignment.perm.iter().map(|&j| targets[j]).collect();
@@ -526,6 +520,23 @@ impl Blend {
             structure: OnceLock::new(),
         })
     }
+}
+
+/// The subset assignment σ̄ of key frame `key` by the chosen optimizer (Greedy's seed is
+/// derived per key frame; Alg. 1 starts from the identity and draws nothing).
+fn assign_subsets(
+    p: &BlendParams,
+    key: usize,
+    centers: &[Point],
+    targets: &[Point],
+) -> Result<Assignment, BlendError> {
+    Ok(match p.optimizer {
+        SubsetOptimizer::Greedy => Greedy::new()
+            .beta(p.beta)
+            .seed(derive(p.seed, Stream::Greedy, key as u64))
+            .assign(centers, targets)?,
+        SubsetOptimizer::PaperGreedy => PaperGreedy::new().beta(p.beta).assign(centers, targets)?,
+    })
 }
 
 /// RMS distance between the spline at its centers and the values asked for.

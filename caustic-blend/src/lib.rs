@@ -10,7 +10,7 @@
 //! |---|---|
 //! | photons (positions, flux, colour, source ids) | [`Photons`], [`luminance`] |
 //! | targets: images, point sets, key frames | [`Target`], [`KeyFrame`] |
-//! | parameters (β, n, w, methods, seed, …) | [`BlendParams`], [`AssignMethod`], [`RefineMethod`] |
+//! | parameters (β, n, w, methods, seed, …) | [`BlendParams`], [`AssignMethod`], [`SubsetOptimizer`], [`RefineMethod`] |
 //! | build once: align, subsets, assign, fit y | [`Blend::new`], [`BuildInfo`] |
 //! | every iteration: sample B, I = y(A), refine h | [`Blend::iteration`], [`Iteration`], [`IterationInfo`] |
 //! | paths and flux at any t | [`Iteration::at`], [`Frame`], [`Path`], [`Link`] |
@@ -77,7 +77,7 @@ pub use blend::{Blend, BuildInfo, Frame, FrameMetrics, Iteration, IterationInfo,
 #[cfg(feature = "sppm")]
 pub use editor::{BlendEditor, MIN_PHOTONS};
 pub use error::{BlendError, MAX_COORDINATE, MIN_EXTENT, What};
-pub use method::{AssignMethod, RefineMethod};
+pub use method::{AssignMethod, RefineMethod, SubsetOptimizer};
 pub use metrics::Structure;
 pub use multi::{MultiBlend, MultiIteration};
 pub use params::{

@@ -1,8 +1,25 @@
-//! Method names: the assignment (`--method`) and the refinement (`--refine`).
+//! Method names: the assignment (`--method`), the subset optimizer of `ours` (`--optimizer`)
+//! and the refinement (`--refine`).
 
 use std::str::FromStr;
 
 use crate::BlendError;
+
+/// The member of `all` named `lower` (a trimmed, lower-cased name).
+fn parse_name<T: Copy>(all: &[T], name: fn(T) -> &'static str, lower: &str) -> Option<T> {
+    all.iter().copied().find(|&m| name(m) == lower)
+}
+
+/// `Display` as the command-line name.
+macro_rules! display_by_name {
+    ($t:ty) => {
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
 
 /// How source photons find their targets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -57,22 +74,61 @@ impl FromStr for AssignMethod {
         if n == "greedy" {
             return Ok(AssignMethod::Ours);
         }
-        AssignMethod::ALL
-            .into_iter()
-            .find(|m| m.name() == n)
-            .ok_or_else(|| BlendError::UnknownMethod {
+        parse_name(&AssignMethod::ALL, AssignMethod::name, &n).ok_or_else(|| {
+            BlendError::UnknownMethod {
                 kind: "assignment",
                 name: s.to_string(),
                 expected: "ours, lap, emd or sinkhorn",
-            })
+            }
+        })
     }
 }
 
-impl std::fmt::Display for AssignMethod {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+display_by_name!(AssignMethod);
+
+/// The optimizer of [`AssignMethod::Ours`]'s subset assignment σ̄ (paper §5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SubsetOptimizer {
+    /// `greedy` (default): our optimizer, [`caustic_assign::Greedy`] (lower energies than
+    /// Alg. 1: on the permutation-recovery benchmark 100 % against about 94 %).
+    #[default]
+    Greedy,
+    /// `paper-greedy`: the paper's Alg. 1 exactly, [`caustic_assign::PaperGreedy`] (identity
+    /// start, first improvement): the optimizer the paper's figures were made with, for
+    /// reproducing them (paper Fig. 10's β threshold depends on it, see `fig10`).
+    PaperGreedy,
+}
+
+impl SubsetOptimizer {
+    /// Every optimizer.
+    pub const ALL: [SubsetOptimizer; 2] = [SubsetOptimizer::Greedy, SubsetOptimizer::PaperGreedy];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            SubsetOptimizer::Greedy => "greedy",
+            SubsetOptimizer::PaperGreedy => "paper-greedy",
+        }
     }
 }
+
+impl FromStr for SubsetOptimizer {
+    type Err = BlendError;
+
+    /// `greedy` or `paper-greedy`; case and surrounding space ignored.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let n = s.trim().to_ascii_lowercase();
+        parse_name(&SubsetOptimizer::ALL, SubsetOptimizer::name, &n).ok_or_else(|| {
+            BlendError::UnknownMethod {
+                kind: "subset optimizer",
+                name: s.to_string(),
+                expected: "greedy or paper-greedy",
+            }
+        })
+    }
+}
+
+display_by_name!(SubsetOptimizer);
 
 /// The per-iteration refinement h: I → B of [`AssignMethod::Ours`] (paper §5.2, §8.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -120,19 +176,14 @@ impl FromStr for RefineMethod {
     /// The command-line names; case and surrounding space ignored.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let n = s.trim().to_ascii_lowercase();
-        RefineMethod::ALL
-            .into_iter()
-            .find(|m| m.name() == n)
-            .ok_or_else(|| BlendError::UnknownMethod {
+        parse_name(&RefineMethod::ALL, RefineMethod::name, &n).ok_or_else(|| {
+            BlendError::UnknownMethod {
                 kind: "refinement",
                 name: s.to_string(),
                 expected: "farthest-closest, random, inverse-cdf or bidirectional",
-            })
+            }
+        })
     }
 }
 
-impl std::fmt::Display for RefineMethod {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+display_by_name!(RefineMethod);

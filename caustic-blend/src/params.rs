@@ -2,7 +2,7 @@
 
 use caustic_target::Affine2;
 
-use crate::{AssignMethod, BlendError, RefineMethod};
+use crate::{AssignMethod, BlendError, RefineMethod, SubsetOptimizer};
 
 /// Default subset size n (paper §5.2, §8.6).
 pub const DEFAULT_SUBSET: usize = 300;
@@ -35,6 +35,7 @@ pub const DEFAULT_PLAN_PRUNE: f64 = 1e-3;
 /// | [`subset`](Self::subset) | 300 | subset size n (clamped to the distinct source positions) |
 /// | [`w`](Self::w) | 0.5 | path weight: 0 linear, 1 the spline through y(a) |
 /// | [`method`](Self::method) | `ours` | assignment method |
+/// | [`optimizer`](Self::optimizer) | `greedy` | subset optimizer of `ours` (`paper-greedy`: Alg. 1) |
 /// | [`refine`](Self::refine) | `farthest-closest` | refinement of `ours` |
 /// | [`seed`](Self::seed) | 0 | every random choice (subsets, ξ, Greedy, random refinement, chunks) |
 /// | [`angle`](Self::angle) | 0 | rotation of the target about its mean, radians (counter-clockwise) |
@@ -57,6 +58,7 @@ pub struct BlendParams {
     pub(crate) subset: usize,
     pub(crate) w: f64,
     pub(crate) method: AssignMethod,
+    pub(crate) optimizer: SubsetOptimizer,
     pub(crate) refine: RefineMethod,
     pub(crate) seed: u64,
     pub(crate) angle: f64,
@@ -75,6 +77,7 @@ impl Default for BlendParams {
             subset: DEFAULT_SUBSET,
             w: DEFAULT_W,
             method: AssignMethod::Ours,
+            optimizer: SubsetOptimizer::Greedy,
             refine: RefineMethod::FarthestClosest,
             seed: 0,
             angle: 0.0,
@@ -115,6 +118,13 @@ impl BlendParams {
     /// Assignment method (default [`AssignMethod::Ours`]).
     pub fn method(mut self, method: AssignMethod) -> Self {
         self.method = method;
+        self
+    }
+
+    /// Optimizer of [`AssignMethod::Ours`]'s subset assignment (default
+    /// [`SubsetOptimizer::Greedy`]; the baselines assign no subsets and ignore it).
+    pub fn optimizer(mut self, optimizer: SubsetOptimizer) -> Self {
+        self.optimizer = optimizer;
         self
     }
 
@@ -202,6 +212,11 @@ impl BlendParams {
     /// Assignment method.
     pub fn get_method(&self) -> AssignMethod {
         self.method
+    }
+
+    /// Subset optimizer.
+    pub fn get_optimizer(&self) -> SubsetOptimizer {
+        self.optimizer
     }
 
     /// Refinement method.

@@ -3,7 +3,7 @@
 
 use caustic_blend::{
     AssignMethod, Blend, BlendError, BlendParams, Frame, KeyFrame, MultiBlend, Photons,
-    RefineMethod, Target, What, luminance, sources,
+    RefineMethod, SubsetOptimizer, Target, What, luminance, sources,
 };
 use caustic_target::{Align, Canvas, Distribution2D, LumaImage, Shape};
 
@@ -554,6 +554,32 @@ fn frames_have_rows_and_per_photon_positions() {
 }
 
 #[test]
+fn the_subset_optimizer_is_greedy_or_the_papers_alg1() {
+    // n = 100 ≤ 128, where Alg. 1 is one of Greedy's starts: ours is never above it
+    let photons = sources::cardioid(3000, 5);
+    let energy_of = |o: SubsetOptimizer| {
+        let p = BlendParams::new().subset(100).optimizer(o);
+        assert_eq!(p.get_optimizer(), o);
+        let blend = Blend::new(&photons, heart(), p).unwrap();
+        let info = blend.info().assign.clone().unwrap();
+        assert_eq!(info.method, o.name());
+        // either way the ends are exact
+        let it = blend.iteration(&photons, 0).unwrap();
+        assert_eq!(it.at(0.0).unwrap().positions, photons.positions());
+        let end = it.at(1.0).unwrap();
+        let (b, perm) = (it.target_points(), it.perm().unwrap());
+        assert!((0..photons.len()).all(|i| end.positions[i] == b[perm[i]]));
+        info.energy
+    };
+    let (ours, alg1) = (
+        energy_of(SubsetOptimizer::Greedy),
+        energy_of(SubsetOptimizer::PaperGreedy),
+    );
+    assert!(ours <= alg1, "{ours} > {alg1}");
+    assert_eq!(BlendParams::new().get_optimizer(), SubsetOptimizer::Greedy);
+}
+
+#[test]
 fn stratified_samples_are_an_option() {
     let photons = sources::nephroid(400, 1);
     let p = BlendParams::new().subset(40).stratified(true);
@@ -767,6 +793,13 @@ fn bad_inputs_are_typed_errors() {
     for m in RefineMethod::ALL {
         assert_eq!(m.name().parse::<RefineMethod>().unwrap(), m);
     }
+    for o in SubsetOptimizer::ALL {
+        assert_eq!(o.name().parse::<SubsetOptimizer>().unwrap(), o);
+    }
+    assert!(matches!(
+        "faq".parse::<SubsetOptimizer>(),
+        Err(BlendError::UnknownMethod { .. })
+    ));
 
     // several caustics
     assert!(matches!(

@@ -60,6 +60,60 @@ fn blends_points_into_a_drawn_letter() {
 }
 
 #[test]
+fn the_subset_optimizer_can_be_the_papers_alg1() {
+    let d = tempdir("blend", "optimizer");
+    write_points(&d.join("c.npy"), &c_shape(800), None);
+    let t = caustic(
+        &["target", "--text", "S", "--size", "64x64", "--out", "s.png"],
+        &d,
+    );
+    assert!(t.status.success());
+    let run = |opt: Option<&str>, out: &str| {
+        let mut args = vec![
+            "blend", "--source", "c.npy", "--target", "s.png", "--subset", "60", "--size", "32x32",
+            "--frames", "2", "--json", "--out", out,
+        ];
+        if let Some(o) = opt {
+            args.extend(["--optimizer", o]);
+        }
+        let o = caustic(&args, &d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    assert_eq!(run(None, "a")["optimizer"], "greedy");
+    assert_eq!(run(Some("paper-greedy"), "b")["optimizer"], "paper-greedy");
+    // the baselines assign no subsets
+    let o = caustic(
+        &[
+            "blend", "--source", "c.npy", "--target", "s.png", "--method", "lap", "--size",
+            "32x32", "--frames", "2", "--json", "--out", "c",
+        ],
+        &d,
+    );
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["optimizer"].is_null());
+    // an unknown one: one line, exit 2, nothing written
+    let bad = caustic(
+        &[
+            "blend",
+            "--source",
+            "c.npy",
+            "--target",
+            "s.png",
+            "--optimizer",
+            "faq",
+            "--out",
+            "e",
+        ],
+        &d,
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("'faq'"));
+    assert!(!d.join("e").exists());
+}
+
+#[test]
 fn a_subset_larger_than_the_source_is_all_of_it_and_says_so() {
     let d = tempdir("blend", "subset");
     // 40 photons on 20 distinct positions: --subset 100 uses all 20.

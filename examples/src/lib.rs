@@ -9,6 +9,8 @@
 
 use std::path::{Path, PathBuf};
 
+pub mod heart;
+
 use caustic_blend::{BlendError, Frame, Splatter, Tonemap, save_png};
 use caustic_target::Canvas;
 use image::{Rgb, RgbImage};

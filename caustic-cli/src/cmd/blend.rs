@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use caustic_blend::{
     Animator, AssignMethod, Blend, BlendError, BlendParams, Photons, RefineMethod, Splatter,
-    Target, What, uniform_times,
+    SubsetOptimizer, Target, What, uniform_times,
 };
 use caustic_target::{Distribution2D, LoadOptions, LumaImage, Sampler};
 use clap::{Args, ValueEnum};
@@ -60,6 +60,25 @@ pub enum BlendMethod {
     Sinkhorn,
 }
 
+/// Optimizer of the subset assignment (`ours` only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BlendOptimizer {
+    /// Our optimizer (default): lower energies than Alg. 1.
+    Greedy,
+    /// The paper's Alg. 1, as its figures were made.
+    PaperGreedy,
+}
+
+impl BlendOptimizer {
+    /// The library's value.
+    pub fn optimizer(self) -> SubsetOptimizer {
+        match self {
+            BlendOptimizer::Greedy => SubsetOptimizer::Greedy,
+            BlendOptimizer::PaperGreedy => SubsetOptimizer::PaperGreedy,
+        }
+    }
+}
+
 /// Refinement of the blend (`ours` only).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum BlendRefine {
@@ -85,6 +104,9 @@ pub struct BlendArgs {
     /// Assignment method.
     #[arg(long, value_enum, default_value_t = BlendMethod::Ours)]
     pub method: BlendMethod,
+    /// Optimizer of the subset assignment (`ours` only).
+    #[arg(long, value_enum, default_value_t = BlendOptimizer::Greedy)]
+    pub optimizer: BlendOptimizer,
     /// Refinement method.
     #[arg(long, value_enum, default_value_t = BlendRefine::FarthestClosest)]
     pub refine: BlendRefine,
@@ -309,6 +331,7 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
             BlendMethod::Emd => AssignMethod::Emd,
             BlendMethod::Sinkhorn => AssignMethod::Sinkhorn,
         })
+        .optimizer(args.optimizer.optimizer())
         .refine(match args.refine {
             BlendRefine::FarthestClosest => RefineMethod::FarthestClosest,
             BlendRefine::Random => RefineMethod::Random,
@@ -366,6 +389,7 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
         let v = json!({
             "method": match args.method { BlendMethod::Ours => "ours", BlendMethod::Lap => "lap", BlendMethod::Emd => "emd", BlendMethod::Sinkhorn => "sinkhorn" },
             "refine": it.refine.map(|r| r.name()),
+            "optimizer": (args.method == BlendMethod::Ours).then(|| args.optimizer.optimizer().name()),
             "m": photons.len(),
             "subset": b.subset,
             "beta": args.beta, "w": args.w, "seed": args.seed,

@@ -62,6 +62,9 @@ pub struct RenderArgs {
     /// Subset size n of the assignment.
     #[arg(long, default_value_t = caustic_blend::DEFAULT_SUBSET, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub subset: usize,
+    /// Optimizer of the subset assignment.
+    #[arg(long, value_enum, default_value_t = crate::cmd::blend::BlendOptimizer::Greedy)]
+    pub optimizer: crate::cmd::blend::BlendOptimizer,
     /// Scale of the targets relative to their automatic 3σ alignment with the caustic, in
     /// [0.001, 1000].
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true, value_parser = real)]
@@ -365,7 +368,8 @@ pub fn run_render(args: &RenderArgs) -> CliResult<()> {
         (args.beta, args.w, args.subset, args.seed),
         args.target_scale,
         args.target_angle,
-    )?;
+    )?
+    .optimizer(args.optimizer.optimizer());
     let size = args
         .size
         .as_deref()

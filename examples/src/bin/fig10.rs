@@ -2,78 +2,45 @@
 //! point on its rim) blended into a heart, t = 0.8. β trades structure for displacement; with
 //! β too small the symmetric problem may "flip" (paper: β = 10⁻⁴ flips, 2·10⁻⁴ does not).
 //!
-//! The heart is rotated (−90°) so that its notch faces the cardioid's cusp: the unflipped
-//! blend sends the cusp to the notch. Two objective flip measures, on the spline y fitted
-//! from the subsets (the refinement only moves photons locally around y):
+//! The case and its two flip measures (cusp → tip, mirror) are
+//! [`caustic_examples::heart::HeartCase`].
 //!
-//! * **cusp → tip**: y(cusp) lies closer to the heart's tip than to its notch;
-//! * **mirror**: most photons off the symmetry axis (|y| > 0.1 of the ring's radius) land on
-//!   the other side of the heart's axis (the reflection both shapes are symmetric under).
-//!
-//! Swept over β ∈ {10⁻⁵ … 10⁻²} × 10 seeds (subsets and Greedy seeds). Writes
-//! `fig10.png` (rows β = 10⁻⁴ and 2·10⁻⁴ at the first seed where they disagree, if any, else
-//! seed 0; columns t = 0, 0.8, 1) and `fig10_flips.{md,json}` (per β: flip counts of both
+//! Swept over both subset optimizers (ours, [`SubsetOptimizer::Greedy`], and the paper's
+//! Alg. 1, [`SubsetOptimizer::PaperGreedy`]) × β ∈ {10⁻⁵ … 10⁻²} × 10 seeds (subsets and
+//! Greedy seeds). Writes `fig10.png` (rows: Alg. 1 at β = 10⁻⁴ and 2·10⁻⁴ at the first seed
+//! where their outcomes differ, if any, else seed 0, then ours at 10⁻⁴ on that seed; columns
+//! t = 0, 0.8, 1) and `fig10_flips.{md,json}` (per optimizer and β: flip counts of both
 //! measures, mean subset energy).
+//!
+//! What it shows (2026-12-22): the paper's threshold is Alg. 1's. With Alg. 1 more than
+//! half the off-axis photons are mirrored in 5 / 3 / 3 of 10 seeds at β = 10⁻⁵ / 5·10⁻⁵ /
+//! 10⁻⁴ (at 10⁻⁴ seed 1 whole, share 0.88, seeds 2 and 7 about half, 0.50 and 0.54) and in
+//! none from 2·10⁻⁴ on (largest share 0.25), as the paper reports. With ours, only at 10⁻⁵
+//! (2 of 10; at 10⁻⁴ the largest share is 0.17): it stays out of the mirrored minimum down
+//! to a tenth of the paper's β. The cusp → tip measure never fires (the flips seen are
+//! mirror images, which keep the cusp on the axis). `examples/tests/fig10.rs` holds these
+//! outcomes at β = 10⁻⁴ and 2·10⁻⁴.
 //!
 //! `cargo run --release -p caustic-examples --bin fig10 [OUT_DIR]` (default
 //! `target/figures/fig10/`).
 
-use caustic_blend::{Blend, BlendError, BlendParams, Photons, Splatter, Target, Tonemap, sources};
-use caustic_examples::{Table, caption, num, out_dir, run, save, sheet};
-use caustic_target::{Canvas, Distribution2D, Shape};
+use caustic_blend::{Blend, BlendError, Photons, Splatter, SubsetOptimizer, Tonemap, sources};
+use caustic_examples::heart::HeartCase;
+use caustic_examples::{Table, caption, num, out_dir, run, save, sheet, text};
 
 const M: usize = 20_000;
 const SEEDS: u64 = 10;
 const BETAS: [f64; 8] = [1e-5, 5e-5, 1e-4, 2e-4, 4e-4, 1e-3, 4e-3, 1e-2];
 const TIMES: [f64; 3] = [0.0, 0.8, 1.0];
 
-/// Flip measures of one blend: (cusp maps nearer the tip, share of photons mirrored).
-fn flips(
-    blend: &Blend,
-    photons: &Photons,
-    notch: [f64; 2],
-    tip: [f64; 2],
-) -> Result<(bool, f64), BlendError> {
-    let map = blend.target_to_source();
-    let (n, t) = (map.apply(notch), map.apply(tip));
-    let c = blend
-        .spline_at(sources::CARDIOID_CUSP)?
-        .unwrap_or([f64::NAN; 2]);
-    let d = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
-    let cusp_to_tip = d(c, t) < d(c, n);
-    // the heart's axis through notch and tip; side = sign of the cross product
-    let side = |p: [f64; 2]| (t[0] - n[0]) * (p[1] - n[1]) - (t[1] - n[1]) * (p[0] - n[0]);
-    let it = blend.iteration(photons, 0)?;
-    let mid = it.mid_points().unwrap_or(&[]);
-    let (mut off, mut mirrored) = (0usize, 0usize);
-    for (a, y) in photons.positions().iter().zip(mid) {
-        if a[1].abs() > 0.1 {
-            off += 1;
-            // the cardioid's axis is y = 0; the rotated heart's axis runs tip → notch (+x)
-            if (a[1] > 0.0) != (side(*y) < 0.0) {
-                mirrored += 1;
-            }
-        }
-    }
-    Ok((cusp_to_tip, mirrored as f64 / off.max(1) as f64))
-}
-
 fn main() -> Result<(), BlendError> {
     let dir = out_dir("fig10")?;
-    let img = Canvas::new(256, 256).shape(Shape::Heart)?;
-    let dist = Distribution2D::new(&img);
-    // notch: the highest lit pixel of the center column; tip: the lowest
-    let col = img.width() / 2;
-    let lit: Vec<usize> = (0..img.height())
-        .filter(|&y| img.get(col, y).unwrap_or(0.0) > 0.5)
-        .collect();
-    let (top, bottom) = (lit[0], lit[lit.len() - 1]);
-    let notch = dist.to_frame([col as f64, top as f64]);
-    let tip = dist.to_frame([col as f64, bottom as f64 + 1.0]);
-    let target = Target::image(dist);
-    let base = BlendParams::new().angle(-std::f64::consts::FRAC_PI_2);
+    let case = HeartCase::new(256)?;
+    let target = case.target.clone();
+    let base = case.params();
 
     let mut table = Table::new(&[
+        "optimizer",
         "beta",
         "seeds",
         "cusp_to_tip_flips",
@@ -81,41 +48,56 @@ fn main() -> Result<(), BlendError> {
         "mean_mirrored_share",
         "mean_subset_energy",
     ]);
+    // per (optimizer, β): the outcome (cusp → tip, mirrored) of every seed
     let mut per_seed = Vec::new();
-    for beta in BETAS {
-        let (mut tip_flips, mut mirror_flips, mut share, mut energy) = (0, 0, 0.0, 0.0);
-        let mut row = Vec::new();
-        for seed in 0..SEEDS {
-            let photons = sources::cardioid(M, 1000 + seed);
-            let blend = Blend::new(&photons, target.clone(), base.beta(beta).seed(seed))?;
-            let (t, s) = flips(&blend, &photons, notch, tip)?;
-            tip_flips += t as usize;
-            mirror_flips += (s > 0.5) as usize;
-            share += s / SEEDS as f64;
-            energy += blend.info().assign.as_ref().map_or(0.0, |a| a.energy) / SEEDS as f64;
-            row.push((t, s > 0.5));
+    for opt in SubsetOptimizer::ALL {
+        for beta in BETAS {
+            let (mut tip_flips, mut mirror_flips, mut share, mut energy) = (0, 0, 0.0, 0.0);
+            let mut row = Vec::new();
+            for seed in 0..SEEDS {
+                let photons = sources::cardioid(M, 1000 + seed);
+                let params = base.beta(beta).seed(seed).optimizer(opt);
+                let blend = Blend::new(&photons, target.clone(), params)?;
+                let (t, s) = case.flips(&blend, &photons)?;
+                tip_flips += t as usize;
+                mirror_flips += (s > 0.5) as usize;
+                share += s / SEEDS as f64;
+                energy += blend.info().assign.as_ref().map_or(0.0, |a| a.energy) / SEEDS as f64;
+                row.push((t, s > 0.5));
+            }
+            eprintln!(
+                "{opt} beta {beta:e}: cusp->tip {tip_flips}/{SEEDS}, mirror {mirror_flips}/{SEEDS}"
+            );
+            table.row(vec![
+                text(opt.name()),
+                num(beta),
+                num(SEEDS as f64),
+                num(tip_flips as f64),
+                num(mirror_flips as f64),
+                num(share),
+                num(energy),
+            ]);
+            per_seed.push((opt, beta, row));
         }
-        eprintln!("beta {beta:e}: cusp->tip {tip_flips}/{SEEDS}, mirror {mirror_flips}/{SEEDS}");
-        table.row(vec![
-            num(beta),
-            num(SEEDS as f64),
-            num(tip_flips as f64),
-            num(mirror_flips as f64),
-            num(share),
-            num(energy),
-        ]);
-        per_seed.push((beta, row));
     }
     table.write(&dir, "fig10_flips")?;
 
-    // panels: β = 1e-4 vs 2e-4 at the first seed where their outcome differs
-    let row_of = |b: f64| &per_seed.iter().find(|(x, _)| *x == b).expect("swept").1;
-    let (lo, hi) = (row_of(1e-4), row_of(2e-4));
+    // panels: the paper's pair (Alg. 1 at β = 1e-4 and 2e-4) at the first seed where their
+    // outcomes differ, and ours at 1e-4 on the same seed
+    let row_of = |o: SubsetOptimizer, b: f64| {
+        &per_seed
+            .iter()
+            .find(|(x, y, _)| *x == o && *y == b)
+            .expect("swept")
+            .2
+    };
+    let paper = SubsetOptimizer::PaperGreedy;
+    let (lo, hi) = (row_of(paper, 1e-4), row_of(paper, 2e-4));
     let differ = (0..SEEDS as usize).find(|&s| lo[s] != hi[s]);
     let seed = differ.unwrap_or(0) as u64;
     match differ {
-        Some(_) => eprintln!("panels from seed {seed}, where β = 1e-4 and 2e-4 disagree"),
-        None => eprintln!("β = 1e-4 and 2e-4 agree on every seed: panels from seed 0"),
+        Some(_) => eprintln!("panels from seed {seed}, where Alg. 1 at β = 1e-4 and 2e-4 disagree"),
+        None => eprintln!("Alg. 1 at β = 1e-4 and 2e-4 agree on every seed: panels from seed 0"),
     }
     let photons = sources::cardioid(M, 1000 + seed);
     let sets: Vec<Photons> = (0..4)
@@ -124,9 +106,14 @@ fn main() -> Result<(), BlendError> {
     let mut panels = Vec::new();
     let mut exposure = f64::INFINITY;
     let mut rasters = Vec::new();
-    for beta in [1e-4, 2e-4] {
-        let blend = Blend::new(&photons, target.clone(), base.beta(beta).seed(seed))?;
-        let (t, s) = flips(&blend, &photons, notch, tip)?;
+    for (opt, beta) in [
+        (paper, 1e-4),
+        (paper, 2e-4),
+        (SubsetOptimizer::Greedy, 1e-4),
+    ] {
+        let params = base.beta(beta).seed(seed).optimizer(opt);
+        let blend = Blend::new(&photons, target.clone(), params)?;
+        let (t, s) = case.flips(&blend, &photons)?;
         let splat = Splatter::new(220, 220)
             .radius(1.3)
             .view(blend.view_bounds());
@@ -138,14 +125,15 @@ fn main() -> Result<(), BlendError> {
             (false, true) => "mirrored",
             (true, true) => "both flips",
         };
-        rasters.push((beta, label, r));
+        let name = if opt == paper { "Alg.1" } else { "ours" };
+        rasters.push((format!("{name} b={beta:e}"), label, r));
     }
     let tm = Tonemap::new(exposure);
-    for (beta, label, r) in &rasters {
+    for (name, label, r) in &rasters {
         for (raster, t) in r.rasters.iter().zip(TIMES) {
             panels.push(caption(
                 &tm.to_rgb8(raster),
-                &format!("b={beta:e} t={t} {label}"),
+                &format!("{name} t={t} {label}"),
             )?);
         }
     }
