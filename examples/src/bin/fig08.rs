@@ -2,7 +2,8 @@
 //! S-shaped caustic into the letter C, with linear assignment (LAP), the earth mover's
 //! distance (EMD) and our method, w = 0 (linear paths, as in the paper's figure), shown at
 //! t = 0.4 and 0.7; also ours with the default w = 0.5 and Sinkhorn (ε = 10⁻²), and in the
-//! table ours with an interpolating spline (λ = 0, the paper's literal y).
+//! table ours with an interpolating spline (λ = 0, the paper's literal y) and the paper's
+//! pipeline to the letter (σ̄ by its Alg. 1, λ = 0, w = 0).
 //!
 //! Every method sees the same inputs: `ITERATIONS` photon sets of `M` photons each (fresh
 //! samples of the caustic, as a renderer traces them) and the same target samples (the same
@@ -13,11 +14,18 @@
 //! and `fig08_metrics.{md,json}` (kNN preservation, tearing, mean path length at t = 0.4 and
 //! 0.7, mean over iterations).
 //!
+//! The paper's pipeline to the letter keeps less structure than the baselines on these
+//! metrics (2026-12-22): C → S at t = 0.4, kNN preservation 0.472 and tearing 0.264 against
+//! LAP's 0.543 and 0.245 and EMD's 0.557 and 0.212; S → C 0.322 and 0.319 against 0.416 /
+//! 0.383 and 0.447 / 0.339. The smoothing λ = 10⁻² and the path weight w = 0.5 are what put
+//! ours ahead (the table's `ours w=0.5` rows).
+//!
 //! `cargo run --release -p caustic-examples --bin fig08 [OUT_DIR]` (default
 //! `target/figures/fig08/`).
 
 use caustic_blend::{
-    AssignMethod, Blend, BlendError, BlendParams, Photons, Splatter, Target, Tonemap, sources,
+    AssignMethod, Blend, BlendError, BlendParams, Photons, Splatter, SubsetOptimizer, Target,
+    Tonemap, sources,
 };
 use caustic_examples::{Table, caption, num, out_dir, run, save, sheet, text};
 use caustic_target::Canvas;
@@ -59,6 +67,11 @@ fn main() -> Result<(), BlendError> {
             ("sinkhorn", base.method(AssignMethod::Sinkhorn), true),
             ("ours w=0 λ=0", base.smoothing(0.0), false),
             ("ours w=0.5 λ=0", base.w(0.5).smoothing(0.0), false),
+            (
+                "paper: Alg. 1 w=0 λ=0",
+                base.smoothing(0.0).optimizer(SubsetOptimizer::PaperGreedy),
+                false,
+            ),
         ];
         let mut panels = Vec::new();
         let mut exposure = f64::INFINITY;
