@@ -125,6 +125,14 @@ impl PhotonEditor for BlendEditor {
     /// refinement, so a scene with several caustics would otherwise leave cores idle); each
     /// caustic's result depends on its own photons alone, so nothing depends on the thread
     /// count. The first error in group order is returned.
+    ///
+    /// (Tried, not kept, 2026-12-22: keeping the photons of the iterations seen at t = 0 and
+    /// refining them side by side when the first frame with t > 0 begins. The demo's frame 1
+    /// blended in 1.4–1.8 s instead of 2.4–2.9 s, with the same bytes, but under glibc's
+    /// malloc the later frames' buffers then page-faulted about five times as often (552k
+    /// against 106k minor faults a demo) and the demo was no faster; with mimalloc as the
+    /// binary's allocator it was faster in 8 of 8 interleaved pairs, by a median 7 %. A
+    /// library user on the system allocator would pay the faults.)
     fn edit(&mut self, ctx: &EditContext<'_>, groups: &mut [PhotonGroup]) -> Result<(), EditError> {
         if !self.assigned {
             self.build(groups)?;
