@@ -7,8 +7,9 @@
 //! ```
 //!
 //! Budgets: `greedy` n = 300 ≤ 20 ms and n = 1000 ≤ 1 s; `lap` n = 2000 ≤ 0.5 s. Alg. 1
-//! (`paper_greedy`) runs at n ≤ 300 only: its O(n³) sweeps take minutes at n = 1000 (see
-//! `caustic bench runtime` for its curve). EMD and Sinkhorn are in the `ot` bench.
+//! (`paper_greedy`) runs at n ≤ 1000: its O(n³) sweeps took 1.4 s at n = 1000 and 38 s at
+//! n = 2000 (`caustic bench runtime --sizes 1000,2000 --reps 1 --max-paper-n 2000`, one run
+//! each, 2026-12-22), too long for ten samples. EMD and Sinkhorn are in the `ot` bench.
 
 use caustic_assign::{Assigner, Greedy, Lap, PaperGreedy};
 use caustic_benches::{ring_caustic, rotated_cardioid};
@@ -36,7 +37,7 @@ fn assign(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("greedy", n), &n, |bch, _| {
             bch.iter(|| Greedy::new().assign(black_box(&a), black_box(&b)).unwrap())
         });
-        if n <= 300 {
+        if n <= 1000 {
             g.bench_with_input(BenchmarkId::new("paper_greedy", n), &n, |bch, _| {
                 bch.iter(|| {
                     PaperGreedy::new()

@@ -296,7 +296,8 @@ pub mod paper {
 
     /// Seconds of the subset assignment vs n for the default optimizer and Alg. 1 (paper
     /// Fig. 13): a ring caustic assigned to a rotated, rescaled cardioid caustic, β = 4·10⁻⁴.
-    /// Alg. 1 is skipped above `max_paper_n` (its O(n³) sweeps take minutes there).
+    /// Alg. 1 is skipped above `max_paper_n` (its O(n³) sweeps took 0.24 s at n = 500, 1.4 s
+    /// at 1000 and 38 s at 2000 here, one run each, 2026-12-22).
     pub fn runtime(sizes: &[usize], reps: usize, max_paper_n: usize) -> Vec<RuntimeRow> {
         let mut rows = Vec::new();
         for &n in sizes {

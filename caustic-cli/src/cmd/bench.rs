@@ -67,8 +67,9 @@ pub struct RuntimeArgs {
     /// Repetitions per point (the median is reported), at least 1.
     #[arg(long, default_value_t = 3, allow_hyphen_values = true)]
     pub reps: usize,
-    /// Largest n at which Alg. 1 runs (it is O(n³) per sweep).
-    #[arg(long, default_value_t = 500, allow_hyphen_values = true)]
+    /// Largest n at which Alg. 1 runs (it is O(n³) per sweep: about 1.4 s at n = 1000 and
+    /// 40 s at 2000 on 2 cores).
+    #[arg(long, default_value_t = 1000, allow_hyphen_values = true)]
     pub max_paper_n: usize,
     /// Output directory (runtime.json, runtime.png).
     #[arg(long, default_value = "caustic-bench")]
