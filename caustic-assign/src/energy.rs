@@ -7,7 +7,7 @@
 //! L(σ) = Σ_i ‖a_i − b_σ(i)‖
 //! ```
 
-use crate::error::MAX_COORDINATE;
+use crate::error::{MAX_COORDINATE, MIN_EXTENT};
 use crate::{AssignError, Point, Side};
 use faer::traits::pulp::{Arch, Simd, WithSimd};
 
@@ -214,11 +214,31 @@ pub fn validate_points(points: &[Point], side: Side) -> Result<(), AssignError> 
     Ok(())
 }
 
+/// Reject a set spanning less than [`MIN_EXTENT`] but not 0 ([`AssignError::TinyExtent`]):
+/// its distances, computed from squares, underflow, and the energy with them. (Transport
+/// alone, `Emd::transport`, rescales its costs exactly and takes such sets.)
+fn check_extent(points: &[Point], side: Side) -> Result<(), AssignError> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for d in 0..2 {
+            lo[d] = if p[d] < lo[d] { p[d] } else { lo[d] };
+            hi[d] = if p[d] > hi[d] { p[d] } else { hi[d] };
+        }
+    }
+    let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    if extent > 0.0 && extent < MIN_EXTENT {
+        return Err(AssignError::TinyExtent { side, extent });
+    }
+    Ok(())
+}
+
 /// Validate two sets for a bijection: both non-empty, finite, within [`MAX_COORDINATE`],
-/// equal in size.
+/// spanning at least [`MIN_EXTENT`] (or nothing), equal in size.
 pub fn validate_pair(a: &[Point], b: &[Point]) -> Result<(), AssignError> {
     validate_points(a, Side::Source)?;
     validate_points(b, Side::Target)?;
+    check_extent(a, Side::Source)?;
+    check_extent(b, Side::Target)?;
     if a.len() != b.len() {
         return Err(AssignError::SizeMismatch {
             source_len: a.len(),

@@ -24,6 +24,14 @@ impl std::fmt::Display for Side {
 /// (and ∞ − ∞ = NaN in the energy), as in `caustic_refine::MAX_COORDINATE`.
 pub const MAX_COORDINATE: f64 = 1e150;
 
+/// Smallest accepted span of a point set's coordinates, other than 0 (all points at one
+/// position), for the energy and the bijective methods (`Emd::transport` rescales its costs
+/// exactly and has no such limit): below it squared distances underflow (1e-150² = 1e-300 is near the smallest
+/// normal f64), and the energy would silently lose its structure term. Scale such sets up:
+/// with the default Frobenius norm, S and L both scale with the points, so a common scale
+/// leaves the optimal assignment unchanged.
+pub const MIN_EXTENT: f64 = 1e-150;
+
 /// Largest point count of the dense methods (`greedy`, `paper-greedy`, `lap`, `emd`,
 /// `sinkhorn`): they hold m×m (or |A|×|B|) matrices, and one m×m `f64` matrix at this size
 /// takes 2.1 GB (`greedy` keeps four of them). For `emd` and `sinkhorn` transport between
@@ -72,6 +80,16 @@ pub enum AssignError {
         x: f64,
         /// Its y coordinate.
         y: f64,
+    },
+    /// A set's coordinates span less than [`MIN_EXTENT`] (but not 0).
+    #[error(
+        "the {side} point set spans only {extent:?}, below 1e-150: squared distances would underflow (scale the points up)"
+    )]
+    TinyExtent {
+        /// Which set.
+        side: Side,
+        /// The larger of its x and y spans.
+        extent: f64,
     },
     /// The sets are too large for a method that holds dense |A|×|B| matrices
     /// (see [`MAX_DENSE_POINTS`]).

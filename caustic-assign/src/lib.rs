@@ -51,7 +51,7 @@ pub use energy::{
     Energy, EnergyParams, Norm, SwapEnergy, cross_distance, delta_energy, distance_matrix, energy,
     validate_pair, validate_perm, validate_points,
 };
-pub use error::{AssignError, MAX_COORDINATE, MAX_DENSE_POINTS, Side};
+pub use error::{AssignError, MAX_COORDINATE, MAX_DENSE_POINTS, MIN_EXTENT, Side};
 pub use greedy::Greedy;
 pub use lap::Lap;
 pub use paper_greedy::PaperGreedy;

@@ -1,10 +1,11 @@
 //! The input limits of every method: coordinates above `MAX_COORDINATE` (whose squared
-//! distances overflow, audit D3a/D4) and sets too large for dense matrices (`MAX_DENSE_POINTS`,
+//! distances overflow, audit D3a/D4), sets spanning less than `MIN_EXTENT` (whose squared
+//! distances underflow) and sets too large for dense matrices (`MAX_DENSE_POINTS`,
 //! audit D2) are typed errors, raised before anything large is allocated.
 
 use caustic_assign::{
     AssignError, Assigner, Emd, EnergyParams, Greedy, Lap, MAX_COORDINATE, MAX_DENSE_POINTS,
-    PaperGreedy, Point, Side, Sinkhorn, SwapEnergy, Transport, energy,
+    MIN_EXTENT, PaperGreedy, Point, Side, Sinkhorn, SwapEnergy, Transport, energy,
 };
 
 fn grid(m: usize) -> Vec<Point> {
@@ -30,6 +31,48 @@ fn methods() -> Vec<Box<dyn Assigner>> {
 
 fn uniform(m: usize) -> Vec<f64> {
     vec![1.0 / m as f64; m]
+}
+
+#[test]
+fn sets_too_small_to_square_are_rejected_by_every_method() {
+    let good = grid(10);
+    // S was 0 at this scale (1e-170² underflows), with no error
+    let tiny: Vec<Point> = grid(10)
+        .iter()
+        .map(|p| [p[0] * 1e-170, p[1] * 1e-170])
+        .collect();
+    let id: Vec<usize> = (0..10).collect();
+    for method in methods() {
+        let name = method.name();
+        let e = method.assign(&tiny, &good).unwrap_err();
+        assert!(
+            matches!(e, AssignError::TinyExtent { side: Side::Source, extent } if extent < MIN_EXTENT),
+            "{name}: {e}"
+        );
+        let e = method.assign(&good, &tiny).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                AssignError::TinyExtent {
+                    side: Side::Target,
+                    ..
+                }
+            ),
+            "{name}: {e}"
+        );
+    }
+    let e = energy(&tiny, &good, &id, EnergyParams::default()).unwrap_err();
+    assert!(matches!(e, AssignError::TinyExtent { .. }), "{e}");
+    // just above the limit, and all at one point (no extent at all), are accepted
+    let small: Vec<Point> = grid(10)
+        .iter()
+        .map(|p| [p[0] * 1e-149, p[1] * 1e-149])
+        .collect();
+    let one = vec![[0.25, -0.5]; 10];
+    for set in [&small, &one] {
+        assert!(energy(set, &good, &id, EnergyParams::default()).is_ok());
+        assert!(Lap::new().assign(set, &good).is_ok());
+    }
 }
 
 #[test]

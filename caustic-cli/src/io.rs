@@ -369,7 +369,9 @@ fn read_csv_rows(path: &Path) -> CliResult<Vec<CsvRow>> {
                 values,
             }),
             // the first line may be a header: no cell of it is a number
-            Err(_) if was_first && cells.iter().all(|c| c.parse::<f64>().is_err()) => {}
+            Err(_) if was_first && cells.iter().all(|c| c.parse::<f64>().is_err()) => {
+                check_header(path, lineno, &cells)?;
+            }
             Err(k) => {
                 let header = cells.iter().all(|c| c.parse::<f64>().is_err());
                 return Err(CliError::file(
@@ -391,6 +393,30 @@ fn read_csv_rows(path: &Path) -> CliResult<Vec<CsvRow>> {
         }
     }
     Ok(rows)
+}
+
+/// Columns are read by position (x, y, then the weight), so a header that names them in
+/// another order, or has an unnamed column (pandas' `to_csv` writes its index as one), is
+/// refused rather than misread. Other names (`px,py`) are taken as labels.
+fn check_header(path: &Path, lineno: usize, cells: &[&str]) -> CliResult<()> {
+    let at = |name: &str| cells.iter().position(|c| c.eq_ignore_ascii_case(name));
+    let misplaced = matches!(at("x"), Some(k) if k != 0) || matches!(at("y"), Some(k) if k != 1);
+    if cells.iter().any(|c| c.is_empty()) || misplaced {
+        let hint = if cells.first().is_some_and(|c| c.is_empty()) {
+            " (an index column? pandas: to_csv(index=False))"
+        } else {
+            ""
+        };
+        return Err(CliError::file(
+            path,
+            format!(
+                "line {lineno}: the header '{}' does not name the columns x, y[, weight] in \
+                 that order, and columns are read by position{hint}",
+                cells.join(",").escape_default()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Read a point set from `.npy` ((m, 2) or (m, 3) float) or `.csv` (x, y[, w]).

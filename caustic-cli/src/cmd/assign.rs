@@ -187,6 +187,13 @@ fn explain(e: AssignError, source: &Path, target: &Path) -> CliError {
             ),
         ),
         AssignError::WeightCount { side, .. } => CliError::file(file(side), e.to_string()),
+        AssignError::TinyExtent { side, extent } => CliError::file(
+            file(side),
+            format!(
+                "the points span only {extent:.3e}, below {}: squared distances would underflow (scale the points up)",
+                num(caustic_assign::MIN_EXTENT)
+            ),
+        ),
         other => CliError::msg(other.to_string()),
     }
 }
@@ -256,9 +263,7 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
         let (wa, wb) = (normalized(&a, src)?, normalized(&b, tgt)?);
         let plan = match args.method {
             Method::Emd => Emd::new().transport(&a.points, &wa, &b.points, &wb),
-            _ => Sinkhorn::new()
-                .reg(args.reg)
-                .transport(&a.points, &wa, &b.points, &wb),
+            _ => sinkhorn(args.reg).transport(&a.points, &wa, &b.points, &wb),
         }
         .map_err(|e| explain(e, src, tgt))?;
         let seconds = start.elapsed().as_secs_f64();
@@ -279,6 +284,9 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
             plan.marginal_error,
             seconds
         );
+        if args.method == Method::Sinkhorn && plan.iterations >= SINKHORN_MAX_ITERATIONS {
+            unconverged(args.reg, plan.iterations, Some(plan.marginal_error));
+        }
         if args.json {
             let v = json!({
                 "method": name, "m": a.points.len(), "n": b.points.len(),
@@ -287,7 +295,7 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
                 "entries": plan.entries.len(), "marginal_error": plan.marginal_error,
                 "iterations": plan.iterations, "seconds": seconds,
             });
-            println!("{v}");
+            super::print_json(&v)?;
         }
         return Ok(());
     }
@@ -299,7 +307,7 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
         Method::PaperGreedy => Box::new(PaperGreedy::new().beta(args.beta).norm(norm)),
         Method::Lap => Box::new(Lap::new().beta(args.beta).norm(norm)),
         Method::Emd => Box::new(Emd::new().beta(args.beta).norm(norm)),
-        Method::Sinkhorn => Box::new(Sinkhorn::new().reg(args.reg).beta(args.beta).norm(norm)),
+        Method::Sinkhorn => Box::new(sinkhorn(args.reg).beta(args.beta).norm(norm)),
     };
     let r = assigner
         .assign(&a.points, &b.points)
@@ -320,6 +328,9 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
         }
     }
     let i = &r.info;
+    if args.method == Method::Sinkhorn && i.iterations >= SINKHORN_MAX_ITERATIONS {
+        unconverged(args.reg, i.iterations, None);
+    }
     eprintln!(
         "{name}: m = {}, E = {} (S = {}, L = {}), β = {}, {}, {:.3} s{}",
         i.m,
@@ -343,7 +354,7 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
         if let Some(c) = i.cost {
             v["cost"] = json!(c);
         }
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }
@@ -387,7 +398,29 @@ pub fn run_energy(args: &EnergyArgs) -> CliResult<()> {
             "displacement": e.displacement, "beta": args.beta, "norm": params.norm.as_str(),
             "seconds": seconds,
         });
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
+}
+
+/// Sinkhorn's iteration cap here (the library's default).
+const SINKHORN_MAX_ITERATIONS: usize = 10_000;
+
+fn sinkhorn(reg: f64) -> Sinkhorn {
+    Sinkhorn::new()
+        .reg(reg)
+        .max_iterations(SINKHORN_MAX_ITERATIONS)
+}
+
+/// Sinkhorn stopped at its cap before its marginals met the tolerance: the plan is returned
+/// (as POT does), with a warning, since small ε converges slowly.
+fn unconverged(reg: f64, iterations: usize, marginal_error: Option<f64>) {
+    eprintln!(
+        "sinkhorn: warning: not converged in {iterations} iterations{} at --reg {}; \
+         a larger --reg converges faster",
+        marginal_error
+            .map(|e| format!(" (marginal error {e:.1e})"))
+            .unwrap_or_default(),
+        num(reg)
+    );
 }

@@ -87,21 +87,19 @@ pub fn run(cmd: &BenchCommand) -> CliResult<()> {
     }
 }
 
-/// The output directory, created if needed; `Ok(true)` when this run created it (so that a
-/// failed run can remove it again, see [`discard_dir`]).
-fn prepare_dir(dir: &Path) -> CliResult<bool> {
+/// The output directory, created if needed; returns the folders this run created (so that a
+/// failed run can remove them again, see [`discard_dir`]).
+fn prepare_dir(dir: &Path) -> CliResult<Vec<PathBuf>> {
     if dir.exists() && !dir.is_dir() {
         return Err(CliError::file(dir, "exists and is not a directory"));
     }
-    let existed = dir.is_dir();
-    std::fs::create_dir_all(dir).map_err(|e| CliError::file(dir, format!("cannot create: {e}")))?;
-    Ok(!existed)
+    super::create_dirs(dir)
 }
 
-/// After a failure: remove the output directory if this run created it and it is empty.
-fn discard_dir<T>(dir: &Path, created: bool, result: CliResult<T>) -> CliResult<T> {
-    if result.is_err() && created {
-        let _ = std::fs::remove_dir(dir);
+/// After a failure: remove the folders this run created, where they are empty.
+fn discard_dir<T>(created: &[PathBuf], result: CliResult<T>) -> CliResult<T> {
+    if result.is_err() {
+        super::remove_created(created);
     }
     result
 }
@@ -145,7 +143,7 @@ fn recovery(args: &RecoveryArgs) -> CliResult<()> {
         return Err(CliError::msg("--seeds must be at least 1"));
     }
     let created = prepare_dir(&args.out)?;
-    discard_dir(&args.out, created, recovery_in(args))
+    discard_dir(&created, recovery_in(args))
 }
 
 fn recovery_in(args: &RecoveryArgs) -> CliResult<()> {
@@ -216,7 +214,7 @@ fn recovery_in(args: &RecoveryArgs) -> CliResult<()> {
     write_both(&json_path, &v, &png, &image)?;
     eprintln!("wrote {} and {}", json_path.display(), png.display());
     if args.json {
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }
@@ -227,7 +225,7 @@ fn runtime(args: &RuntimeArgs) -> CliResult<()> {
         return Err(CliError::msg("--reps must be at least 1"));
     }
     let created = prepare_dir(&args.out)?;
-    discard_dir(&args.out, created, runtime_in(args))
+    discard_dir(&created, runtime_in(args))
 }
 
 fn runtime_in(args: &RuntimeArgs) -> CliResult<()> {
@@ -279,7 +277,7 @@ fn runtime_in(args: &RuntimeArgs) -> CliResult<()> {
     write_both(&json_path, &v, &png, &image)?;
     eprintln!("wrote {} and {}", json_path.display(), png.display());
     if args.json {
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }

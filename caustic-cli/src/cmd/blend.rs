@@ -107,10 +107,11 @@ pub struct BlendArgs {
     /// Optimizer of the subset assignment (`ours` only).
     #[arg(long, value_enum, default_value_t = BlendOptimizer::Greedy)]
     pub optimizer: BlendOptimizer,
-    /// Refinement method.
+    /// Refinement method (`ours` only: the baselines assign every photon directly).
     #[arg(long, value_enum, default_value_t = BlendRefine::FarthestClosest)]
     pub refine: BlendRefine,
-    /// Times of the frames, comma-separated, each in [0, 1].
+    /// Times of the frames, comma-separated, each in [0, 1], one frame each in the order
+    /// given (0,1,0 is a round trip) [default: 0,0.25,0.5,0.75,1].
     #[arg(
         long,
         value_delimiter = ',',
@@ -119,8 +120,8 @@ pub struct BlendArgs {
         conflicts_with = "frames"
     )]
     pub times: Option<Vec<f64>>,
-    /// Number of frames evenly spaced over [0, 1] (instead of --times); at most 1000, and
-    /// frames × width × height at most 2²⁷ (all frames are held in memory).
+    /// Number of frames evenly spaced over [0, 1] (instead of --times): at least 2, at most
+    /// 1000, and frames × width × height at most 2²⁷ (all frames are held in memory).
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub frames: Option<usize>,
     /// Path weight w: 0 = linear paths, 1 = spline through y(a).
@@ -144,12 +145,34 @@ pub struct BlendArgs {
     /// Iterations (fresh target samples) averaged per frame.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub iterations: usize,
-    /// Output directory: frame_000.png …, frame_000.npy …, animation.gif.
+    /// Output directory: frame_000.png …, animation.gif, and frame_000.npy …, float64 (k, 4)
+    /// rows x, y, mass, source index (in source order for bijective methods).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Print per-frame metrics and stage timings as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// An input that is neither an image nor a point set by its extension: one line that names
+/// both kinds (the point-set reader alone would say only ".npy or .csv").
+fn check_input_kind(path: &Path) -> CliResult<()> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if is_image(path) || matches!(ext.as_str(), "npy" | "csv" | "txt") || path.is_dir() {
+        return Ok(());
+    }
+    Err(CliError::file(
+        path,
+        if ext.is_empty() {
+            "has no extension: give .npy/.csv points or a PNG, JPEG or EXR image".to_string()
+        } else {
+            format!("unknown format '.{ext}': give .npy/.csv points or a PNG, JPEG or EXR image")
+        },
+    ))
 }
 
 fn is_image(path: &Path) -> bool {
@@ -194,6 +217,7 @@ fn load_image(path: &Path) -> CliResult<LumaImage> {
 }
 
 fn source_photons(args: &BlendArgs) -> CliResult<Photons> {
+    check_input_kind(&args.source)?;
     if is_image(&args.source) {
         if args.count == 0 {
             return Err(CliError::msg("--count must be at least 1"));
@@ -214,6 +238,7 @@ fn source_photons(args: &BlendArgs) -> CliResult<Photons> {
 }
 
 fn target(args: &BlendArgs) -> CliResult<Target> {
+    check_input_kind(&args.target)?;
     if is_image(&args.target) {
         return Ok(Target::luma(&load_image(&args.target)?));
     }
@@ -277,7 +302,15 @@ fn explain(e: BlendError, args: &BlendArgs) -> CliError {
     match e.input() {
         Some(What::Source | What::Photons) => CliError::file(&args.source, describe(&e)),
         Some(What::Target) => CliError::file(&args.target, describe(&e)),
-        _ => CliError::msg(e.to_string()),
+        _ => match e {
+            // a parameter the command line set: name its flag
+            BlendError::BadParameter {
+                name: name @ ("subset" | "w" | "beta" | "frames" | "iterations" | "times"),
+                value,
+                expected,
+            } => CliError::msg(format!("--{name} {} is invalid: {expected}", num(value))),
+            e => CliError::msg(e.to_string()),
+        },
     }
 }
 
@@ -338,9 +371,7 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
             BlendRefine::InverseCdf => RefineMethod::InverseCdf,
             BlendRefine::Bidirectional => RefineMethod::Bidirectional,
         });
-    params
-        .validate()
-        .map_err(|e| CliError::msg(e.to_string()))?;
+    params.validate().map_err(|e| explain(e, args))?;
     // all files into a staging folder in --out, moved in only when every one is written;
     // made before the work so that an unwritable --out is reported at once
     let staging = Staging::new(&args.out)?;
@@ -407,7 +438,7 @@ pub fn run(args: &BlendArgs) -> CliResult<()> {
             "exposure": seq.exposure,
             "seconds": start.elapsed().as_secs_f64(),
         });
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }

@@ -45,6 +45,16 @@ pub(crate) fn check_frames(
     Ok(())
 }
 
+/// Print the `--json` object on standard output. A write that fails (a closed pipe, a full
+/// disk) is an error of its own, not a panic.
+pub(crate) fn print_json(v: &serde_json::Value) -> CliResult<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{v}")
+        .and_then(|()| out.flush())
+        .map_err(|e| CliError::msg(format!("standard output: cannot write the JSON: {e}")))
+}
+
 /// The output folder of `blend`, `render` and `demo`, written all or nothing.
 ///
 /// Every file of a run goes into a fresh hidden folder inside `DIR` (so that moving a file
@@ -58,7 +68,8 @@ pub(crate) fn check_frames(
 pub(crate) struct Staging {
     dir: PathBuf,
     tmp: PathBuf,
-    created_dir: bool,
+    /// The folders this run created on the way to `dir` (`dir` first).
+    created: Vec<PathBuf>,
     committed: bool,
 }
 
@@ -69,9 +80,7 @@ impl Staging {
         if dir.exists() && !dir.is_dir() {
             return Err(CliError::file(dir, "exists and is not a directory"));
         }
-        let created_dir = !dir.is_dir();
-        std::fs::create_dir_all(dir)
-            .map_err(|e| CliError::file(dir, format!("cannot create the directory: {e}")))?;
+        let created = create_dirs(dir)?;
         let pid = std::process::id();
         for k in 0u32..100 {
             let tmp = dir.join(format!(".caustic-partial-{pid}-{k}"));
@@ -80,19 +89,18 @@ impl Staging {
                     return Ok(Staging {
                         dir: dir.to_path_buf(),
                         tmp,
-                        created_dir,
+                        created,
                         committed: false,
                     });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
                 Err(e) => {
-                    if created_dir {
-                        let _ = std::fs::remove_dir(dir);
-                    }
+                    remove_created(&created);
                     return Err(CliError::file(dir, format!("cannot write into it: {e}")));
                 }
             }
         }
+        remove_created(&created);
         Err(CliError::file(
             dir,
             "cannot write into it: 100 staging folders of this process exist already",
@@ -172,10 +180,34 @@ impl Drop for Staging {
     fn drop(&mut self) {
         if !self.committed {
             let _ = std::fs::remove_dir_all(&self.tmp);
-            if self.created_dir {
-                // only if empty: nothing of anyone else's is ever removed
-                let _ = std::fs::remove_dir(&self.dir);
-            }
+            remove_created(&self.created);
+        }
+    }
+}
+
+/// Create `dir` and any missing folder above it; returns the folders created, deepest first,
+/// for [`remove_created`] to take back when the run fails.
+pub(crate) fn create_dirs(dir: &Path) -> CliResult<Vec<PathBuf>> {
+    let mut missing = Vec::new();
+    let mut at = Some(dir);
+    while let Some(d) = at {
+        if d.as_os_str().is_empty() || d.exists() {
+            break;
+        }
+        missing.push(d.to_path_buf());
+        at = d.parent();
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::file(dir, format!("cannot create the directory: {e}")))?;
+    Ok(missing)
+}
+
+/// Remove the folders [`create_dirs`] made, deepest first, each only if it is empty: nothing
+/// of anyone else's is ever removed.
+pub(crate) fn remove_created(created: &[PathBuf]) {
+    for d in created {
+        if std::fs::remove_dir(d).is_err() {
+            break;
         }
     }
 }

@@ -152,7 +152,7 @@ pub fn run(args: &RefineArgs) -> CliResult<()> {
         if let Some(k) = entries {
             v["entries"] = json!(k);
         }
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }

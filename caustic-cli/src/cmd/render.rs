@@ -34,11 +34,12 @@ pub struct RenderArgs {
     #[arg(long)]
     pub scene: String,
     /// A target per caustic, largest caustic first: an image (PNG, JPEG, EXR), `text:WORD`
-    /// or `shape:heart|star|ring`. Without targets the scene renders unedited.
+    /// or `shape:heart|star|ring|disk|square`. Without targets the scene renders unedited;
+    /// a caustic needs at least 64 photons an iteration to be blended.
     #[arg(long = "target", value_name = "T")]
     pub targets: Vec<String>,
-    /// Frames over t = 0 … 1 (default 12 with targets, else 1); at most 1000, and frames ×
-    /// width × height at most 2²⁷ (all frames are held in memory).
+    /// Frames over t = 0 … 1 (default 12 with targets, else 1; one frame is t = 0); at most
+    /// 1000, and frames × width × height at most 2²⁷ (all frames are held in memory).
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub frames: Option<usize>,
     /// SPPM iterations per frame (default: the scene's).
@@ -50,16 +51,16 @@ pub struct RenderArgs {
     /// Image size WxH (default: the scene's).
     #[arg(long)]
     pub size: Option<String>,
-    /// Seed of every random choice.
-    #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = whole::<u64>)]
-    pub seed: u64,
-    /// β of the caustic-to-target assignment.
+    /// Seed of every random choice [default: the scene's `[render] seed`, else 0].
+    #[arg(long, allow_hyphen_values = true, value_parser = whole::<u64>)]
+    pub seed: Option<u64>,
+    /// β of the caustic-to-target assignment, in [0, 1].
     #[arg(long, default_value_t = caustic_assign::DEFAULT_BETA, allow_hyphen_values = true, value_parser = real)]
     pub beta: f64,
-    /// Path weight w of the blend.
+    /// Path weight w of the blend, in [0, 1].
     #[arg(long, default_value_t = caustic_blend::DEFAULT_W, allow_hyphen_values = true, value_parser = real)]
     pub w: f64,
-    /// Subset size n of the assignment.
+    /// Subset size n of the assignment, in [6, 16384].
     #[arg(long, default_value_t = caustic_blend::DEFAULT_SUBSET, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub subset: usize,
     /// Optimizer of the subset assignment.
@@ -146,6 +147,11 @@ fn scene_from_text(text: &str, spec: &str, base: &std::path::Path) -> CliResult<
 }
 
 fn load_target(spec: &str) -> CliResult<Target> {
+    if spec.trim().is_empty() {
+        return Err(CliError::msg(
+            "--target is empty: give an image (PNG, JPEG, EXR), text:WORD or shape:NAME",
+        ));
+    }
     let canvas = Canvas::new(512, 512);
     if let Some(text) = spec.strip_prefix("text:") {
         let img = canvas
@@ -163,7 +169,12 @@ fn load_target(spec: &str) -> CliResult<Target> {
         return Ok(Target::luma(&img));
     }
     let img = caustic_target::LumaImage::load(spec, &caustic_target::LoadOptions::default())
-        .map_err(|e| CliError::file(spec, e.to_string().replace(&format!("{spec}: "), "")))?;
+        .map_err(|e| {
+            // the library's message starts with the path; the line names it once
+            let text = e.to_string();
+            let text = text.strip_prefix(&format!("{spec}: ")).unwrap_or(&text);
+            CliError::file(spec, text)
+        })?;
     Ok(Target::luma(&img))
 }
 
@@ -276,8 +287,14 @@ fn run_job(job: Job) -> CliResult<()> {
         let used = e.assignments().len();
         for t in job.targets_given.iter().skip(used) {
             eprintln!(
-                "caustic: warning: --target {t}: the scene has {used} caustic{} to blend, so this target is not used",
-                if used == 1 { "" } else { "s" }
+                "caustic: warning: --target {t}: the scene has {used} caustic{} of at least {} photons an iteration to blend, so this target is not used{}",
+                if used == 1 { "" } else { "s" },
+                caustic_blend::MIN_PHOTONS,
+                if used == 0 {
+                    " (more --photons may help)"
+                } else {
+                    ""
+                }
             );
         }
     }
@@ -296,9 +313,10 @@ fn run_job(job: Job) -> CliResult<()> {
     }
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
-        "{}: {} frames into {} in {:.1} s",
+        "{}: {} frame{} into {} in {:.1} s",
         job.label,
         rendered.frames.len(),
+        if rendered.frames.len() == 1 { "" } else { "s" },
         job.out.display(),
         seconds
     );
@@ -322,7 +340,7 @@ fn run_job(job: Job) -> CliResult<()> {
             "blended_caustics": assignments,
             "seconds": seconds,
         });
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }
@@ -365,7 +383,7 @@ fn blend_params(
 /// Run `caustic render`.
 pub fn run_render(args: &RenderArgs) -> CliResult<()> {
     let params = blend_params(
-        (args.beta, args.w, args.subset, args.seed),
+        (args.beta, args.w, args.subset, 0),
         args.target_scale,
         args.target_angle,
     )?
@@ -380,8 +398,15 @@ pub fn run_render(args: &RenderArgs) -> CliResult<()> {
         .iter()
         .map(|t| load_target(t))
         .collect::<CliResult<_>>()?;
+    for (flag, v) in [("--frames", args.frames), ("--iterations", args.iterations)] {
+        if v == Some(0) {
+            return Err(CliError::msg(format!("{flag} 0: at least 1 is needed")));
+        }
+    }
     let scene = load_scene(&args.scene)?;
-    let mut options = scene.render_options().clone().seed(args.seed);
+    let seed = args.seed.unwrap_or(scene.render_options().seed);
+    let params = params.seed(seed);
+    let mut options = scene.render_options().clone().seed(seed);
     if let Some((w, h)) = size {
         options = options.size(w, h);
     }
@@ -394,6 +419,11 @@ pub fn run_render(args: &RenderArgs) -> CliResult<()> {
     let frames = args
         .frames
         .unwrap_or(if targets.is_empty() { 1 } else { 12 });
+    if frames == 1 && !targets.is_empty() {
+        eprintln!(
+            "caustic: warning: --frames 1 renders t = 0 only, where the caustic is as traced, so the targets are not shown (use 2 frames or more)"
+        );
+    }
     options = options.frames(frames);
     run_job(Job {
         scene,

@@ -174,7 +174,7 @@ pub fn run(args: &SampleArgs) -> CliResult<()> {
             "stratified": args.stratified, "linear": args.linear, "seed": args.seed,
             "seconds": seconds,
         });
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }

@@ -145,7 +145,7 @@ pub fn run(args: &TpsArgs) -> CliResult<()> {
             "residual": info.residual, "rcond": info.rcond, "fit_seconds": info.seconds,
             "eval_seconds": eval_seconds, "seconds": seconds,
         });
-        println!("{v}");
+        super::print_json(&v)?;
     }
     Ok(())
 }
