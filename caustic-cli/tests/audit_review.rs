@@ -349,3 +349,29 @@ fn render_targets_and_counts_get_plain_words() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_negative_size_reaches_the_size_check() {
+    let d = tempdir("audit_review", "negative_size");
+    write_points(&d.join("c.npy"), &c_shape(100));
+    for args in [
+        &[
+            "render",
+            "--scene",
+            "builtin:ring",
+            "--size",
+            "-64x64",
+            "--out",
+            "o",
+        ][..],
+        &[
+            "blend", "--source", "c.npy", "--target", "c.npy", "--size", "-64x64", "--out", "o",
+        ][..],
+    ] {
+        let err = one_line_failure(&caustic(args, &d), args[0]);
+        assert!(
+            err.contains("--size '-64x64' is not WxH with positive sides"),
+            "{err}"
+        );
+    }
+}

@@ -139,8 +139,8 @@ pub struct BlendArgs {
     /// Photons sampled from an image source.
     #[arg(long, default_value_t = 20_000, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub count: usize,
-    /// Frame image size WxH.
-    #[arg(long, default_value = "512x512")]
+    /// Frame image size WxH, each side at most 16384.
+    #[arg(long, default_value = "512x512", allow_hyphen_values = true)]
     pub size: String,
     /// Iterations (fresh target samples) averaged per frame.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = whole::<usize>)]

@@ -48,8 +48,8 @@ pub struct RenderArgs {
     /// Photons emitted per iteration, at least 1 (default: the scene's).
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub photons: Option<usize>,
-    /// Image size WxH (default: the scene's).
-    #[arg(long)]
+    /// Image size WxH, each side at most 16384 (default: the scene's).
+    #[arg(long, allow_hyphen_values = true)]
     pub size: Option<String>,
     /// Seed of every random choice [default: the scene's `[render] seed`, else 0].
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<u64>)]
