@@ -67,7 +67,10 @@ pub(crate) fn vector(name: &'static str, p: &[f64; 3]) -> Result<(), FieldError>
 
 /// A positive length in [[`MIN_LENGTH`], [`MAX_COORDINATE`]].
 pub(crate) fn length(name: &'static str, v: f64) -> Result<(), FieldError> {
-    if !(v.is_finite() && v > 0.0) {
+    // NaN and +inf are not too small: "must be > 0" misled for `radius = inf`
+    if v.is_nan() || v == f64::INFINITY {
+        Err(FieldError::new(name, "must be finite"))
+    } else if v <= 0.0 {
         Err(FieldError::new(name, "must be > 0"))
     } else if v < MIN_LENGTH {
         Err(FieldError::new(
@@ -115,6 +118,13 @@ mod tests {
         );
         assert!(length("r", MIN_LENGTH).is_ok() && length("r", MAX_COORDINATE).is_ok());
         assert_eq!(length("r", 0.0).unwrap_err().to_string(), "r must be > 0");
+        assert_eq!(
+            length("r", f64::NEG_INFINITY).unwrap_err().to_string(),
+            "r must be > 0"
+        );
+        for v in [f64::INFINITY, f64::NAN] {
+            assert_eq!(length("r", v).unwrap_err().to_string(), "r must be finite");
+        }
         assert_eq!(
             length("r", 5e-31).unwrap_err().to_string(),
             "r must be at least 1e-30"

@@ -68,12 +68,12 @@
 //! width = 256
 //! height = 256
 //! iterations = 16             # per frame
-//! photons = 250000            # caustic photons emitted per iteration
-//! indirect_photons = 0        # 0 = off
+//! photons = 250000            # caustic photons emitted per iteration, 1 ..= 2^25
+//! indirect_photons = 0        # 0 = off; at most 2^25 (MAX_PHOTONS)
 //! seed = 0
 //! alpha = 0.6666667
-//! radius = 0.01               # initial radius; default: 3 pixel footprints
-//! max_depth = 16
+//! radius = 0.01               # initial radius, a length; default: 3 pixel footprints
+//! max_depth = 16              # bounces per path, 1 ..= 1024 (MAX_DEPTH)
 //! background = 0.0            # radiance of rays leaving the scene
 //!
 //! [materials.table]
@@ -102,6 +102,12 @@
 //! material = "table"
 //!
 //! [[objects]]
+//! type = "plane"              # infinite, two-sided
+//! point = [0.0, 4.0, 0.0]     # any point on it
+//! normal = [0.0, -1.0, 0.0]   # non-zero
+//! material = "table"
+//!
+//! [[objects]]
 //! type = "sphere"
 //! center = [0.0, 0.0, 0.5]
 //! radius = 0.5
@@ -118,7 +124,8 @@
 //!
 //! [[objects]]
 //! type = "cylinder"           # an open wall without caps
-//! base = [-2.0, 0.0, 0.0]
+//! base = [-2.0, 0.0, 0.0]     # center of the bottom circle
+//! axis = [0.0, 0.0, 1.0]      # optional, default +z
 //! radius = 0.3
 //! height = 0.4
 //! material = "mirror"
@@ -137,13 +144,15 @@
 //! height = 0.9
 //! wall = 0.03
 //! bottom = 0.12
-//! segments = 96               # optional
+//! segments = 96               # optional, default 96, 3 ..= 65536 (MAX_SEGMENTS)
 //! material = "glass"
 //!
 //! [[objects]]
 //! type = "revolution"         # any closed profile [r, z] revolved about +z, outside on
-//! base = [-1.0, 1.0, 0.0]     # the right of the walk (up the outside, down the inside)
-//! profile = [[0.0, 0.0], [0.3, 0.0], [0.2, 0.4], [0.0, 0.4]]
+//!                             # the right of the walk (up the outside, down the inside)
+//! base = [-1.0, 1.0, 0.001]   # optional, default [0, 0, 0]; lifted off the table
+//! profile = [[0.0, 0.0], [0.3, 0.0], [0.2, 0.4], [0.0, 0.4]]  # r >= 0
+//! segments = 96               # optional, as for the tumbler
 //! material = "glass"
 //!
 //! [[objects]]
@@ -151,7 +160,7 @@
 //! file = "meshes/prism.obj"   # faces counter-clockwise seen from outside
 //! scale = 0.5                 # number or [sx, sy, sz]; then rotate (x, y, z), translate
 //! rotate = [0.0, 0.0, 30.0]
-//! translate = [-1.0, -1.0, 0.0]
+//! translate = [-1.0, -1.0, 0.001]
 //! material = "glass"
 //!
 //! [[lights]]
@@ -185,8 +194,11 @@
 //! [0, 10³⁰] ([`MAX_EMISSION`]). Lights are not geometry: camera rays do not see them.
 //! Geometry (positions, vertices, vectors, radii, heights) has coordinates of magnitude at
 //! most 10³⁰ ([`MAX_COORDINATE`]); positive lengths and the lengths of vectors are at least
-//! 10⁻³⁰ ([`MIN_LENGTH`]). Within that range a scene scaled by any factor renders the same
-//! image (its lights' emission scaled to match).
+//! 10⁻³⁰ ([`MIN_LENGTH`]); so is `[render] radius`. Within that range a scene scaled by any
+//! factor renders the same image (its lights' emission scaled to match). A solid of
+//! revolution has at most [`MAX_REVOLVED_TRIANGLES`] triangles (profile segments × 2 ×
+//! `segments`). A flat face of a glass or mirror lying exactly on a diffuse plane, quad or
+//! disk is reported ([`Scene::coincident_surfaces`]): lift it by a small gap, as above.
 //! `caustic-sppm/scenes/` holds the built-in scenes as files (`ring.toml`, `sphere.toml`,
 //! `glass.toml`) and a mesh scene.
 //!
@@ -219,12 +231,12 @@ pub use light::{Beam, Camera, Light};
 pub use material::{
     ALUMINIUM, COPPER, GOLD, Material, SILVER, fresnel_conductor, fresnel_dielectric,
 };
-pub use mesh::TriangleMesh;
+pub use mesh::{MAX_REVOLVED_TRIANGLES, MAX_SEGMENTS, TriangleMesh};
 pub use output::{Image, ToneCurve, Tonemap, write_gif};
 pub use photon::{EditContext, EditError, NoEdit, Photon, PhotonEditor, PhotonGroup, SourceId};
 pub use render::{
-    FrameStats, IterationStats, Progress, RenderOptions, Rendered, Renderer, TracedPhotons, render,
-    trace_caustics,
+    FrameStats, IterationStats, MAX_DEPTH, MAX_PHOTONS, Progress, RenderOptions, Rendered,
+    Renderer, TracedPhotons, render, trace_caustics,
 };
 pub use scene::{BUILTIN_SCENES, Object, Receivers, Scene};
 pub use shape::Shape;

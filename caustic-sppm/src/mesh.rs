@@ -7,6 +7,19 @@ use crate::error::{FieldError, SppmError};
 use crate::math::{Aabb, V3, v3};
 use std::path::Path;
 
+/// Most steps around the axis of a solid of revolution ([`TriangleMesh::revolve`], the
+/// `segments` of `tumbler` and `revolution` objects): 65536 steps leave a chord error of
+/// 10⁻⁹ of the radius, invisible at any image size, while `segments = 10¹¹` hung or ran
+/// out of memory.
+pub const MAX_SEGMENTS: usize = 65536;
+
+/// Most triangles of a solid of revolution (2 per profile segment and step): 2^22, which
+/// peak at about 1.6 GB while built (some 400 bytes per triangle: vertices, normals, the
+/// BVH, a copy while the mesh moves to its base). A tumbler at [`MAX_SEGMENTS`] has 2.6 M;
+/// a long profile revolved that often would exhaust memory (and overflow the u32 vertex
+/// indices) long before it added detail.
+pub const MAX_REVOLVED_TRIANGLES: usize = 1 << 22;
+
 /// A triangle mesh with an optional per-vertex normal for smooth shading.
 ///
 /// Faces are counter-clockwise seen from outside: `(b − a) × (c − a)` points out of the solid,
@@ -20,6 +33,8 @@ pub struct TriangleMesh {
     tri: Vec<[V3; 3]>,
     tri_index: Vec<u32>,
     bvh: Bvh,
+    /// What made it, as the scene format names it: `mesh`, `revolution` or `tumbler`.
+    kind: &'static str,
 }
 
 /// A triangle hit in mesh terms.
@@ -126,7 +141,17 @@ impl TriangleMesh {
             tri,
             tri_index,
             bvh,
+            kind: "mesh",
         })
+    }
+
+    /// What made the mesh, as the scene format names it (for messages).
+    pub(crate) fn kind(&self) -> &'static str {
+        self.kind
+    }
+    pub(crate) fn with_kind(mut self, kind: &'static str) -> Self {
+        self.kind = kind;
+        self
     }
 
     /// Vertex positions.
@@ -157,7 +182,7 @@ impl TriangleMesh {
         f: impl Fn(V3) -> V3,
         g: impl Fn(V3) -> V3,
     ) -> Result<Self, FieldError> {
-        TriangleMesh::new(
+        let m = TriangleMesh::new(
             self.positions
                 .iter()
                 .map(|p| f(v3(*p)).to_array())
@@ -166,7 +191,8 @@ impl TriangleMesh {
             self.normals
                 .as_ref()
                 .map(|n| n.iter().map(|v| g(v3(*v)).normalize().to_array()).collect()),
-        )
+        )?;
+        Ok(m.with_kind(self.kind))
     }
 
     /// Nearest hit with `t_min < t < tmax` (Möller–Trumbore, double precision).
@@ -251,12 +277,19 @@ impl TriangleMesh {
     /// inside), with `segments` steps around the axis. Consecutive profile segments meeting
     /// at less than 30° share smooth normals; sharper corners stay sharp. Points on the axis
     /// (r = 0) close the surface there.
+    ///
+    /// Errors: fewer than 2 profile points, a point not finite, with r < 0 or beyond
+    /// [`MAX_COORDINATE`], `segments` outside 3 ..= [`MAX_SEGMENTS`], more than
+    /// [`MAX_REVOLVED_TRIANGLES`] triangles.
     pub fn revolve(profile: &[[f64; 2]], segments: usize) -> Result<Self, FieldError> {
         if profile.len() < 2 {
             return Err(FieldError::new("profile", "needs at least 2 points"));
         }
-        if segments < 3 {
-            return Err(FieldError::new("segments", "must be at least 3"));
+        if !(3..=MAX_SEGMENTS).contains(&segments) {
+            return Err(FieldError::new(
+                "segments",
+                format!("must be in 3..={MAX_SEGMENTS}"),
+            ));
         }
         if let Some(i) = profile
             .iter()
@@ -285,21 +318,47 @@ impl TriangleMesh {
                 (l > 0.0).then(|| [dz / l, -dr / l])
             })
             .collect();
-        let mut positions = Vec::new();
-        let mut normals = Vec::new();
-        let mut indices = Vec::new();
+        // each profile segment has two rings of its own (and up to two triangles per step):
+        // checked before anything is allocated
+        let rings = 2 * seg_n.iter().flatten().count();
+        let too_many = || {
+            FieldError::new(
+                "profile",
+                format!(
+                    "has {} points: revolved with {segments} segments that is more than \
+                     {MAX_REVOLVED_TRIANGLES} triangles (use fewer points or segments)",
+                    profile.len()
+                ),
+            )
+        };
+        let vertices = rings
+            .checked_mul(segments)
+            .filter(|&v| v <= MAX_REVOLVED_TRIANGLES)
+            .ok_or_else(too_many)?;
+        let mut positions = Vec::with_capacity(vertices);
+        let mut normals = Vec::with_capacity(vertices);
+        let mut indices = Vec::with_capacity(vertices);
         let cos30 = 30f64.to_radians().cos();
-        let ring =
-            |r: f64, z: f64, n: [f64; 2], pos: &mut Vec<[f64; 3]>, nor: &mut Vec<[f64; 3]>| {
-                let base = pos.len() as u32;
-                for s in 0..segments {
-                    let phi = std::f64::consts::TAU * s as f64 / segments as f64;
-                    let (sn, cs) = phi.sin_cos();
-                    pos.push([r * cs, r * sn, z]);
-                    nor.push([n[0] * cs, n[0] * sn, n[1]]);
-                }
-                base
-            };
+        let seg32 = u32::try_from(segments).map_err(|_| too_many())?;
+        let ring = |r: f64,
+                    z: f64,
+                    n: [f64; 2],
+                    pos: &mut Vec<[f64; 3]>,
+                    nor: &mut Vec<[f64; 3]>|
+         -> Result<u32, FieldError> {
+            // the ring's last index must fit as well (never wraps)
+            let base = u32::try_from(pos.len())
+                .ok()
+                .filter(|b| b.checked_add(seg32).is_some())
+                .ok_or_else(too_many)?;
+            for s in 0..segments {
+                let phi = std::f64::consts::TAU * s as f64 / segments as f64;
+                let (sn, cs) = phi.sin_cos();
+                pos.push([r * cs, r * sn, z]);
+                nor.push([n[0] * cs, n[0] * sn, n[1]]);
+            }
+            Ok(base)
+        };
         for (k, w) in profile.windows(2).enumerate() {
             let Some(n) = seg_n[k] else { continue };
             let smooth = |other: Option<[f64; 2]>| -> [f64; 2] {
@@ -314,10 +373,10 @@ impl TriangleMesh {
             };
             let n0 = smooth(if k > 0 { seg_n[k - 1] } else { None });
             let n1 = smooth(seg_n.get(k + 1).copied().flatten());
-            let a = ring(w[0][0], w[0][1], n0, &mut positions, &mut normals);
-            let b = ring(w[1][0], w[1][1], n1, &mut positions, &mut normals);
-            for s in 0..segments as u32 {
-                let s1 = (s + 1) % segments as u32;
+            let a = ring(w[0][0], w[0][1], n0, &mut positions, &mut normals)?;
+            let b = ring(w[1][0], w[1][1], n1, &mut positions, &mut normals)?;
+            for s in 0..seg32 {
+                let s1 = (s + 1) % seg32;
                 // outward orientation: with the walk going "up" at r > 0 and φ increasing
                 // counter-clockwise, (a_s, a_s1, b_s1) and (a_s, b_s1, b_s) face the right side
                 let (p0, p1, p2, p3) = (a + s, a + s1, b + s1, b + s);
@@ -329,7 +388,7 @@ impl TriangleMesh {
                 }
             }
         }
-        TriangleMesh::new(positions, indices, Some(normals))
+        Ok(TriangleMesh::new(positions, indices, Some(normals))?.with_kind("revolution"))
     }
 }
 
@@ -483,5 +542,28 @@ mod tests {
                 .field,
             "profile"
         );
+    }
+
+    /// `segments` and the mesh size are bounded before anything is allocated (10¹¹ segments
+    /// hung; a long profile times many segments overflowed the u32 indices).
+    #[test]
+    fn revolve_limits() {
+        let line = [[1.0, 0.0], [1.0, 1.0]];
+        let e = TriangleMesh::revolve(&line, MAX_SEGMENTS + 1).unwrap_err();
+        assert_eq!(e.to_string(), "segments must be in 3..=65536");
+        let e = TriangleMesh::revolve(&line, 100_000_000_000).unwrap_err();
+        assert_eq!(e.field, "segments");
+        // 2 rings of 65536 vertices per profile segment: 32768 segments make 2^32 vertices
+        let long: Vec<[f64; 2]> = (0..=32_768).map(|i| [1.0, i as f64]).collect();
+        let e = TriangleMesh::revolve(&long, MAX_SEGMENTS).unwrap_err();
+        assert_eq!(e.field, "profile");
+        assert!(e.message.contains("32769 points"), "{e}");
+        assert!(e.message.contains("more than 4194304 triangles"), "{e}");
+        // one profile segment past the limit (32 × 2 rings × 65536 steps make 2^22)
+        let over: Vec<[f64; 2]> = (0..=33).map(|i| [1.0, i as f64]).collect();
+        let e = TriangleMesh::revolve(&over, MAX_SEGMENTS).unwrap_err();
+        assert_eq!(e.field, "profile");
+        let m = TriangleMesh::revolve(&line, 3).unwrap();
+        assert_eq!((m.indices().len(), m.kind()), (6, "revolution"));
     }
 }

@@ -208,6 +208,25 @@ fn parse_ply(bytes: &[u8]) -> PlyResult<TriangleMesh> {
         if is_face && list.is_none() {
             return Err((None, "face element lacks a vertex_indices list".into()));
         }
+        if !ascii {
+            // an item takes at least one byte per property (a list its count): a count the
+            // bytes left cannot hold fails here, and an element without properties takes no
+            // bytes at all, so it is skipped (counting 10¹⁴ empty items hung)
+            let min: usize = el.props.iter().map(|p| p.list.unwrap_or(p.ty).size()).sum();
+            if min == 0 {
+                continue;
+            }
+            let left = bytes.len() - bin;
+            if el.count > left / min {
+                return Err((
+                    None,
+                    format!(
+                        "file ends inside element {}: {} items, only {left} bytes left",
+                        el.name, el.count
+                    ),
+                ));
+            }
+        }
         for item in 0..el.count {
             // values of every property of this item (lists flattened into `lst`)
             let mut vals = vec![0.0; el.props.len()];
@@ -356,6 +375,47 @@ mod tests {
         // truncated body
         let e = parse_ply(&b[..b.len() - 3]).unwrap_err();
         assert!(e.1.contains("file ends"), "{e:?}");
+    }
+
+    /// Binary elements: one without properties takes no bytes and is skipped however large
+    /// its count (10¹⁴ empty items hung), a count the bytes left cannot hold fails at once.
+    #[test]
+    fn binary_element_counts_are_bounded_by_the_bytes() {
+        let head = |junk: &str| {
+            format!(
+                "ply\nformat binary_little_endian 1.0\n{junk}element vertex 3\nproperty float x\n\
+                 property float y\nproperty float z\nelement face 1\n\
+                 property list uchar uint vertex_indices\nend_header\n"
+            )
+            .into_bytes()
+        };
+        let body = {
+            let mut b = Vec::new();
+            for p in [[0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.]] {
+                for c in p {
+                    b.extend(c.to_le_bytes());
+                }
+            }
+            b.push(3);
+            for i in [0u32, 1, 2] {
+                b.extend(i.to_le_bytes());
+            }
+            b
+        };
+        let e = parse_ply(
+            &[
+                head("element junk 100000000000000\nproperty uchar flag\n"),
+                body.clone(),
+            ]
+            .concat(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.1,
+            "file ends inside element junk: 100000000000000 items, only 49 bytes left"
+        );
+        let m = parse_ply(&[head("element junk 100000000000000\n"), body].concat()).unwrap();
+        assert_eq!(m.indices(), &[[0, 1, 2]]);
     }
 
     #[test]

@@ -19,6 +19,23 @@ use std::time::Instant;
 /// Photons per parallel work item; fixed so that results never depend on the thread count.
 const PHOTON_CHUNK: usize = 4096;
 
+/// Most photons emitted per iteration, for [`RenderOptions::photons`] and (separately)
+/// [`RenderOptions::indirect_photons`]: 2^25 = 33 554 432.
+///
+/// A pass keeps every photon it stores: a stored caustic photon is a 128-byte [`Photon`],
+/// and while the pass sorts them by source also a 136-byte record with its [`SourceId`],
+/// so 2^25 photons, all stored, take up to about 9 GB (the built-in `sphere` scene keeps
+/// 9.6 M of them and peaks at 2.3 GB); an indirect photon stores a 72-byte record per
+/// diffuse bounce after its first. Beyond this a huge count aborted on a failed allocation;
+/// more photons are better spent as more iterations, which cost no more memory.
+pub const MAX_PHOTONS: usize = 1 << 25;
+
+/// Most bounces of a camera or photon path ([`RenderOptions::max_depth`]). Each bounce is a
+/// ray cast per pixel or photon, and a path between perfect mirrors never ends before the
+/// limit (a camera inside a mirror sphere with a limit of 10⁹ hung); caustics need a few
+/// bounces, 1024 leaves ample room.
+pub const MAX_DEPTH: usize = 1024;
+
 /// Render settings, built as `RenderOptions::new().size(512, 512).photons(1_000_000)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RenderOptions {
@@ -28,19 +45,22 @@ pub struct RenderOptions {
     pub height: usize,
     /// SPPM iterations per frame (default 16).
     pub iterations: usize,
-    /// Caustic photons emitted per iteration, split evenly over the lights (default 200 000).
+    /// Caustic photons emitted per iteration, split evenly over the lights (default 200 000;
+    /// at most [`MAX_PHOTONS`]).
     pub photons: usize,
     /// Non-caustic indirect photons (`L … D … D` paths) emitted per iteration (default 0:
-    /// off, the image is direct light plus caustics).
+    /// off, the image is direct light plus caustics; at most [`MAX_PHOTONS`]).
     pub indirect_photons: usize,
     /// Seed of every random stream (default 0).
     pub seed: u64,
     /// Radius reduction rate α of Knaus & Zwicker (default 2/3).
     pub alpha: f64,
-    /// Initial kernel radius in scene units (default `None`: three times the mean pixel
-    /// footprint at the visible points of the first iteration).
+    /// Initial kernel radius in scene units, in [[`crate::MIN_LENGTH`],
+    /// [`crate::MAX_COORDINATE`]] (default `None`: three times the mean pixel footprint at
+    /// the visible points of the first iteration).
     pub radius: Option<f64>,
-    /// Maximum number of bounces of a camera or photon path (default 16).
+    /// Maximum number of bounces of a camera or photon path (default 16; 1 ..=
+    /// [`MAX_DEPTH`]).
     pub max_depth: usize,
     /// Frames of the animation (default 1).
     pub frames: usize,
@@ -152,19 +172,29 @@ impl RenderOptions {
         if self.iterations == 0 {
             return bad("iterations", "must be >= 1");
         }
-        if self.photons > u32::MAX as usize || self.indirect_photons > u32::MAX as usize {
-            return bad("photons", "must be < 2^32 per iteration");
+        for (name, n) in [
+            ("photons", self.photons),
+            ("indirect_photons", self.indirect_photons),
+        ] {
+            if n > MAX_PHOTONS {
+                return bad(
+                    name,
+                    &format!("must be at most {MAX_PHOTONS} (2^25) per iteration"),
+                );
+            }
         }
         if !(self.alpha > 0.0 && self.alpha < 1.0) {
             return bad("alpha", "must be in (0, 1)");
         }
-        if let Some(r) = self.radius
-            && !(r.is_finite() && r > 0.0)
-        {
-            return bad("radius", "must be > 0");
+        if let Some(r) = self.radius {
+            // the kernel divides by r²: outside the length range it under- or overflows
+            crate::check::length("radius", r).map_err(|e| SppmError::BadOption {
+                name: e.field,
+                reason: e.message,
+            })?;
         }
-        if self.max_depth == 0 {
-            return bad("max_depth", "must be >= 1");
+        if !(1..=MAX_DEPTH).contains(&self.max_depth) {
+            return bad("max_depth", &format!("must be in 1..={MAX_DEPTH}"));
         }
         if self.frames == 0 {
             return bad("frames", "must be >= 1");
@@ -702,6 +732,8 @@ fn light_share(n: usize, n_lights: usize, l: usize) -> (usize, usize) {
 /// Traces one iteration's caustic photons (`L S⁺ D` paths): `photons` emitted in total,
 /// split evenly over the lights and aimed at the specular objects' bounding sphere. The
 /// photons of iteration `iteration` are a pure function of `(scene, seed, iteration)`.
+/// `photons` and `max_depth` are not checked here: keep them within [`MAX_PHOTONS`] and
+/// [`MAX_DEPTH`] (as [`RenderOptions::validate`] does), or memory or time may run out.
 pub fn trace_caustics(
     scene: &Scene,
     photons: usize,
@@ -920,6 +952,53 @@ mod tests {
         }
     }
 
+    /// The sizes [`MAX_PHOTONS`]'s memory estimate is made of.
+    #[test]
+    fn photon_record_sizes() {
+        assert_eq!(std::mem::size_of::<Photon>(), 128);
+        assert_eq!(std::mem::size_of::<(SourceId, Photon)>(), 136);
+        assert_eq!(std::mem::size_of::<(V3, V3, V3)>(), 72);
+    }
+
+    /// A camera inside a mirror sphere bounces until `max_depth`: at the limit a render
+    /// still ends (10⁹ bounces per pixel once hung).
+    #[test]
+    fn a_camera_inside_a_mirror_ends_at_max_depth() {
+        use crate::light::{Camera, Light};
+        use crate::scene::Object;
+        use crate::shape::Shape;
+        let scene = Scene::new(
+            Camera {
+                position: [0.0; 3],
+                look_at: [1.0, 0.0, 0.0],
+                up: [0.0, 0.0, 1.0],
+                fov_deg: 40.0,
+            },
+            vec![Object::new(
+                "mirror",
+                Shape::Sphere {
+                    center: [0.0; 3],
+                    radius: 1.0,
+                },
+                Material::Mirror {
+                    reflectance: [1.0; 3],
+                },
+            )],
+            vec![Light::Point {
+                position: [0.0, 0.0, 0.5],
+                intensity: [5.0; 3],
+            }],
+        )
+        .unwrap();
+        let opts = RenderOptions::new()
+            .size(4, 4)
+            .iterations(1)
+            .photons(16)
+            .max_depth(MAX_DEPTH);
+        let out = render(&scene, &opts, &mut crate::NoEdit, &mut |_| {}).unwrap();
+        assert_eq!(out.frames[0].pixels.len(), 16);
+    }
+
     #[test]
     fn radius_schedule_and_options() {
         let o = RenderOptions::new();
@@ -944,6 +1023,43 @@ mod tests {
                 ..
             })
         ));
+        // photon counts are bounded by memory, each reported under its own name
+        assert!(o.clone().photons(MAX_PHOTONS).validate().is_ok());
+        let e = o.clone().photons(MAX_PHOTONS + 1).validate().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "render option photons must be at most 33554432 (2^25) per iteration"
+        );
+        let e = o
+            .clone()
+            .indirect_photons(usize::MAX)
+            .validate()
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SppmError::BadOption {
+                    name: "indirect_photons",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        // the radius is a length: r² must neither underflow nor overflow
+        for (r, want) in [
+            (1e-200, "must be at least 1e-30"),
+            (1e200, "must be at most 1e30"),
+            (f64::INFINITY, "must be finite"),
+            (f64::NAN, "must be finite"),
+            (0.0, "must be > 0"),
+        ] {
+            let e = o.clone().radius(r).validate().unwrap_err().to_string();
+            assert_eq!(e, format!("render option radius {want}"), "{r}");
+        }
+        assert!(o.clone().radius(crate::MIN_LENGTH).validate().is_ok());
+        assert!(o.clone().max_depth(MAX_DEPTH).validate().is_ok());
+        let e = o.clone().max_depth(MAX_DEPTH + 1).validate().unwrap_err();
+        assert_eq!(e.to_string(), "render option max_depth must be in 1..=1024");
         let mut bad_t = o.clone().times(vec![0.0, 1.0]);
         bad_t.frames = 3;
         assert!(matches!(

@@ -74,7 +74,8 @@ pub enum Shape {
 }
 
 impl Shape {
-    /// The kind's name as in the scene format (`"sphere"`, `"ring"`, …).
+    /// The kind's name as in the scene format (`"sphere"`, `"ring"`, …); a mesh made by
+    /// [`TriangleMesh::revolve`] or [`Shape::tumbler`] is a `"revolution"` or a `"tumbler"`.
     pub fn kind(&self) -> &'static str {
         match self {
             Shape::Sphere { .. } => "sphere",
@@ -83,12 +84,13 @@ impl Shape {
             Shape::Disk { .. } => "disk",
             Shape::Cylinder { .. } => "cylinder",
             Shape::Ring { .. } => "ring",
-            Shape::Mesh(_) => "mesh",
+            Shape::Mesh(m) => m.kind(),
         }
     }
 
     /// A tumbler glass standing on `base` (z up): outer wall of `radius`, walls `wall` thick,
-    /// a solid bottom `bottom` thick and a rounded rim, revolved with `segments` steps.
+    /// a solid bottom `bottom` thick and a rounded rim, revolved with `segments` steps
+    /// (3 ..= [`crate::MAX_SEGMENTS`]).
     ///
     /// To stand it on a table, put `base` a little above the table's plane (the built-in
     /// `glass` scene uses 10⁻³). In the plane, base and table coincide: a ray leaving through
@@ -144,7 +146,7 @@ impl Shape {
         profile.push([0.0, bottom]);
         let mesh = TriangleMesh::revolve(&profile, segments)?;
         let b = v3(base);
-        let moved = mesh.transformed(|p| p + b, |n| n)?;
+        let moved = mesh.transformed(|p| p + b, |n| n)?.with_kind("tumbler");
         Ok(Shape::Mesh(Arc::new(moved)))
     }
 

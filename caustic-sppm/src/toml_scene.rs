@@ -624,7 +624,14 @@ fn parse_light(f: &mut Fields<'_, '_, '_>, kind: &str) -> R<Light> {
             let direction = match (f.opt_vec3("direction")?, f.opt_vec3("look_at")?) {
                 (Some(d), None) => d,
                 (None, Some(t)) => {
+                    // position first: a NaN one would make the difference look like zero
+                    check::position("position", &position).map_err(|e| f.field_error(e))?;
                     check::position("look_at", &t).map_err(|e| f.field_error(e))?;
+                    if t == position {
+                        return Err(
+                            f.fail(&f.key_span("look_at"), "look_at must differ from position")
+                        );
+                    }
                     // only the direction matters: scaled so that its largest component is
                     // ±1 (positions in range may lie up to 2e30 apart)
                     let d: [f64; 3] = std::array::from_fn(|k| t[k] - position[k]);
@@ -719,6 +726,80 @@ mod tests {
         // underscores are TOML digit separators
         let s = parse(&format!("{CAMERA}[render]\nphotons = 1_000\n{LIGHT}")).unwrap();
         assert_eq!(s.render_options().photons, 1000);
+    }
+
+    /// `[render]` options out of range are one line naming the file, the key's line and the
+    /// key itself (indirect_photons was reported as photons).
+    #[test]
+    fn render_limits_name_their_key() {
+        for (row, want) in [
+            (
+                "photons = 33554433",
+                "photons must be at most 33554432 (2^25) per iteration",
+            ),
+            (
+                "indirect_photons = 4294967296",
+                "indirect_photons must be at most 33554432 (2^25) per iteration",
+            ),
+            ("radius = 1e-200", "radius must be at least 1e-30"),
+            ("radius = inf", "radius must be finite"),
+            ("radius = 1e200", "radius must be at most 1e30"),
+            ("max_depth = 1000000000", "max_depth must be in 1..=1024"),
+        ] {
+            let e = parse(&format!("{CAMERA}[render]\nwidth = 8\n{row}\n{LIGHT}"))
+                .unwrap_err()
+                .to_string();
+            assert_eq!(e, format!("s.toml:7: render: {want}"), "{row}");
+        }
+    }
+
+    /// `segments` is bounded (10¹¹ hung or ran out of memory), for both solids of revolution.
+    #[test]
+    fn segments_are_bounded() {
+        let mats = "[materials.g]\ntype = \"dielectric\"\nior = 1.5\n";
+        for obj in [
+            "type = \"tumbler\"\nbase = [0, 0, 0]\nradius = 0.35\nheight = 0.9\nwall = 0.03\nbottom = 0.12",
+            "type = \"revolution\"\nprofile = [[0.0, 0.0], [0.3, 0.0], [0.2, 0.4], [0.0, 0.4]]",
+        ] {
+            let kind = if obj.contains("tumbler") {
+                "tumbler"
+            } else {
+                "revolution"
+            };
+            // just past the limit first (accepted before, it only took a second)
+            for n in ["65537", "100000000000"] {
+                let text = format!(
+                    "{CAMERA}{LIGHT}{mats}[[objects]]\n{obj}\nsegments = {n}\nmaterial = \"g\"\n"
+                );
+                let line = text
+                    .lines()
+                    .position(|l| l.starts_with("segments"))
+                    .unwrap()
+                    + 1;
+                let e = parse(&text).unwrap_err().to_string();
+                assert_eq!(
+                    e,
+                    format!("s.toml:{line}: object 0 ({kind}): segments must be in 3..=65536")
+                );
+            }
+        }
+    }
+
+    /// A spot light looking at its own position names look_at, not direction.
+    #[test]
+    fn a_spot_light_looking_at_itself_names_look_at() {
+        let text = format!(
+            "{CAMERA}[[lights]]\ntype = \"spot\"\nposition = [0, 0, 3]\nlook_at = [0, 0, 3]\ncone = 20\nintensity = 5\n"
+        );
+        let e = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "s.toml:8: light 0 (spot): look_at must differ from position"
+        );
+        let e = parse(&text.replace("position = [0, 0, 3]", "position = [0, nan, 3]"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "s.toml:7: light 0 (spot): position must be finite");
     }
 
     #[test]

@@ -672,7 +672,7 @@ fn coincident_surfaces_are_reported() {
     let w = on_table.coincident_surfaces();
     assert_eq!(w.len(), 1, "{w:?}");
     for part in [
-        "object 1 (mesh \"tumbler\")",
+        "object 1 (tumbler \"tumbler\")",
         "object 0 (quad \"table\")",
         "0.001",
     ] {
@@ -701,4 +701,61 @@ fn coincident_surfaces_are_reported() {
     assert_eq!(extra(0.0, "copper"), 0);
     assert_eq!(extra(1e-3, "mirror"), 0);
     assert_eq!(extra(1e-3, "glass"), 0);
+}
+
+/// The full scene of the crate docs parses (every object and light kind in it), renders,
+/// and has no coinciding surfaces: its revolution and mesh once stood exactly on the table
+/// and drew two warnings.
+#[test]
+fn the_documented_example_scene_parses_without_warnings() {
+    let docs = include_str!("../src/lib.rs");
+    let start = docs.find("//! ```toml\n").expect("a TOML example") + "//! ```toml\n".len();
+    let len = docs[start..].find("//! ```\n").expect("its end");
+    let text: String = docs[start..start + len]
+        .lines()
+        .map(|l| {
+            l.strip_prefix("//!")
+                .unwrap_or(l)
+                .strip_prefix(' ')
+                .unwrap_or("")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    // its mesh path is relative to the shipped scenes
+    let s = Scene::from_toml_str(&text, "example.toml", format!("{DIR}/scenes"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let kinds: Vec<&str> = s.objects().iter().map(|o| o.shape.kind()).collect();
+    assert_eq!(
+        kinds,
+        [
+            "quad",
+            "plane",
+            "sphere",
+            "ring",
+            "cylinder",
+            "disk",
+            "tumbler",
+            "revolution",
+            "mesh"
+        ]
+    );
+    assert_eq!(s.lights().len(), 4);
+    assert_eq!(s.coincident_surfaces(), Vec::<String>::new());
+    // a revolution standing on the table is named as one, not as a mesh
+    let on_table = text.replace("base = [-1.0, 1.0, 0.001]", "base = [-1.0, 1.0, 0.0]");
+    let w = Scene::from_toml_str(&on_table, "example.toml", format!("{DIR}/scenes"))
+        .unwrap()
+        .coincident_surfaces();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("object 7 (revolution \"object 7\")"),
+        "{}",
+        w[0]
+    );
+    let opts = RenderOptions::new()
+        .size(16, 12)
+        .iterations(1)
+        .photons(2_000);
+    let img = &render(&s, &opts, &mut NoEdit, &mut |_| {}).unwrap().frames[0];
+    assert!(img.mean()[0] > 0.0);
 }

@@ -128,7 +128,7 @@ pub enum TargetError {
         value: f64,
     },
     /// Every pixel is zero: there is no distribution to sample.
-    #[error("{}every pixel is zero (black): an all-black target has no distribution to sample", at(.path))]
+    #[error("{}every pixel is zero (black, or transparent: luminance is multiplied by alpha): such a target has no distribution to sample", at(.path))]
     AllZero {
         /// The file, when there is one.
         path: Option<PathBuf>,
