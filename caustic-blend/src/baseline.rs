@@ -121,8 +121,8 @@ fn solve(
     };
     Ok(Part::Plan(plan_links(
         &entries,
-        ia,
-        ib,
+        (ia, &pa),
+        (ib, &pb),
         fa,
         fb,
         params.plan_prune,
@@ -133,10 +133,18 @@ fn solve(
 /// (a column keeps at least its largest entry), then each kept entry's mass is rescaled to
 /// the photon's flux over its row (`from`) and to the sample's flux over its column (`to`),
 /// so flux is preserved exactly at t = 0 and t = 1 whatever the plan's marginal error.
+///
+/// A photon left without a particle (one of zero flux, which the plan gives no mass, or one
+/// whose every entry fell below the solver's own threshold) still gets one: it moves to the
+/// nearest sample of its chunk (the first on ties), carrying its flux at t = 0 and none at
+/// t = 1. So every photon sits at its exact position at t = 0, every particle on a sample at
+/// t = 1, and frames keep one barycenter per photon for the metrics. A photon with an entry
+/// keeps its largest, so this adds nothing for ordinary inputs. The tuples are the chunk's
+/// global indices and its (normalized) positions.
 fn plan_links(
     entries: &[PlanEntry],
-    ia: &[usize],
-    ib: &[usize],
+    (ia, pa): (&[usize], &[Point]),
+    (ib, pb): (&[usize], &[Point]),
     fa: &[f64],
     fb: &[f64],
     prune: f64,
@@ -165,7 +173,7 @@ fn plan_links(
             col_sum[e.j] += e.mass;
         }
     }
-    entries
+    let mut links: Vec<Link> = entries
         .iter()
         .zip(&keep)
         .filter(|&(e, &kp)| kp && e.mass > 0.0)
@@ -178,5 +186,21 @@ fn plan_links(
                 to: fb[gj] * e.mass / col_sum[e.j],
             }
         })
-        .collect()
+        .collect();
+    for (r, _) in row_sum.iter().enumerate().filter(|&(_, &s)| s == 0.0) {
+        let d2 = |b: &Point| (b[0] - pa[r][0]).powi(2) + (b[1] - pa[r][1]).powi(2);
+        let mut best = 0;
+        for (c, b) in pb.iter().enumerate().skip(1) {
+            if d2(b) < d2(&pb[best]) {
+                best = c;
+            }
+        }
+        links.push(Link {
+            i: ia[r],
+            j: ib[best],
+            from: fa[ia[r]],
+            to: 0.0,
+        });
+    }
+    links
 }

@@ -108,7 +108,9 @@ pub struct BuildInfo {
 /// all (one 2000² solve takes about a second). EMD transports the photons' fluxes onto the
 /// samples' fluxes; with equal fluxes the optimal plan is a permutation (the Birkhoff
 /// polytope's vertices), so EMD then equals LAP up to ties. Plans become particles
-/// ([`Link`]), one per plan entry, each moving linearly and carrying its mass.
+/// ([`Link`]), one per plan entry, each moving linearly and carrying its mass; a photon the
+/// plan gives no mass (zero flux) gets one particle to the nearest sample of its chunk, so
+/// every photon is in every frame (at its own position at t = 0).
 ///
 /// ```
 /// use caustic_blend::{Blend, BlendParams, Photons, Target};
@@ -625,7 +627,8 @@ fn pick_distinct(points: &[Point], n: usize, seed: u64) -> Result<Vec<usize>, Bl
 /// Refinement plans (`bidirectional`): `from` = φ_A,i / out-degree(i), `to` = φ_B,j × its
 /// share of j's incoming edges. Transport plans (`emd`, `sinkhorn`; displacement
 /// interpolation): `from` and `to` are the plan's mass scaled to the photon's and the
-/// sample's flux (equal up to the plan's marginal error).
+/// sample's flux (equal up to the plan's marginal error); a photon without plan mass has one
+/// link to its nearest sample with `from` = its flux (0 for a photon of zero flux), `to` = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Link {
     /// Source photon.
@@ -716,9 +719,18 @@ impl Frame {
         self.flux.iter().sum()
     }
 
-    /// Rows `(x, y, flux, source index)`, the layout of `frame_NNN.npy`.
-    pub fn rows(&self) -> Vec<[f64; 4]> {
-        (0..self.len())
+    /// The fields are public, so a frame built by hand can have per-particle arrays of
+    /// different lengths: a typed error, not an index panic.
+    fn check_len(&self, values: usize, name: &'static str) -> Result<(), BlendError> {
+        crate::photons::check_len(What::Frame, self.len(), values, name)
+    }
+
+    /// Rows `(x, y, flux, source index)`, the layout of `frame_NNN.npy`. A
+    /// [`BlendError::LengthMismatch`] when `flux` or `source` is not one per position.
+    pub fn rows(&self) -> Result<Vec<[f64; 4]>, BlendError> {
+        self.check_len(self.flux.len(), "fluxes")?;
+        self.check_len(self.source.len(), "source indices")?;
+        Ok((0..self.len())
             .map(|k| {
                 [
                     self.positions[k][0],
@@ -727,15 +739,28 @@ impl Frame {
                     self.source[k] as f64,
                 ]
             })
-            .collect()
+            .collect())
     }
 
     /// One position per source photon: the frame itself when bijective, otherwise the
     /// flux-weighted mean of each photon's particles (the plan's barycentric projection;
     /// equal weights where a photon's particles carry no flux). `m` = number of photons.
-    pub fn per_photon(&self, m: usize) -> Vec<Point> {
+    /// Frames of an [`Iteration`] have a particle for every photon; in a frame built by hand
+    /// a photon without one gets NaN (which the metrics reject). A
+    /// [`BlendError::LengthMismatch`] when `flux` or `source` is not one per position, an
+    /// [`BlendError::IndexOutOfRange`] when a source index is not below `m`.
+    pub fn per_photon(&self, m: usize) -> Result<Vec<Point>, BlendError> {
         if self.bijective && self.len() == m {
-            return self.positions.clone();
+            return Ok(self.positions.clone());
+        }
+        self.check_len(self.flux.len(), "fluxes")?;
+        self.check_len(self.source.len(), "source indices")?;
+        if let Some(&index) = self.source.iter().find(|&&i| i >= m) {
+            return Err(BlendError::IndexOutOfRange {
+                name: "source index",
+                index,
+                len: m,
+            });
         }
         let mut acc = vec![[0.0f64; 3]; m];
         let mut cnt = vec![[0.0f64; 3]; m];
@@ -748,7 +773,7 @@ impl Frame {
             cnt[i][1] += p[1];
             cnt[i][2] += 1.0;
         }
-        (0..m)
+        Ok((0..m)
             .map(|i| {
                 if acc[i][2] > 0.0 {
                     [acc[i][0] / acc[i][2], acc[i][1] / acc[i][2]]
@@ -758,7 +783,7 @@ impl Frame {
                     [f64::NAN, f64::NAN]
                 }
             })
-            .collect()
+            .collect())
     }
 }
 
@@ -1040,7 +1065,7 @@ impl Iteration {
     /// of a frame of this iteration.
     pub fn metrics(&self, frame: &Frame) -> Result<FrameMetrics, BlendError> {
         let s = self.structure()?;
-        let pos = frame.per_photon(self.len());
+        let pos = frame.per_photon(self.len())?;
         Ok(FrameMetrics {
             t: frame.t,
             knn_preservation: s.knn_preservation(&pos)?,

@@ -62,7 +62,8 @@ pub enum BlendError {
         points: usize,
         /// Number of values given.
         values: usize,
-        /// What the values are (`"fluxes"`, `"colours"`, `"ids"`, `"weights"`, `"positions"`).
+        /// What the values are (`"fluxes"`, `"colours"`, `"ids"`, `"weights"`, `"positions"`,
+        /// `"source indices"`).
         name: &'static str,
     },
     /// A coordinate is NaN or infinite.
@@ -206,6 +207,16 @@ pub enum BlendError {
         /// Points given.
         got: usize,
     },
+    /// An index past the end of what it indexes (a photon, a pixel row or column, a point).
+    #[error("{name} {index} is out of range 0..{len}")]
+    IndexOutOfRange {
+        /// What the index is (`"photon index"`, `"source index"`, `"pixel x"`, …).
+        name: &'static str,
+        /// The index given.
+        index: usize,
+        /// How many there are.
+        len: usize,
+    },
     /// The subset assignment failed.
     #[error("subset assignment: {0}")]
     Assign(#[from] caustic_assign::AssignError),
@@ -273,7 +284,8 @@ impl BlendError {
                 | TargetError::NonFinitePoint {
                     side: Side::Source, ..
                 }
-                | TargetError::DegenerateSpread(Side::Source) => Some(What::Source),
+                | TargetError::DegenerateSpread(Side::Source)
+                | TargetError::SpreadOverflow(Side::Source) => Some(What::Source),
                 TargetError::BadAffine(_) => None,
                 _ => Some(What::Target),
             },

@@ -86,7 +86,7 @@ pub use params::{
 };
 pub use path::{COINCIDENT, Path, linear};
 pub use photons::{Photons, luminance};
-pub use render::{Kernel, Raster, Splatter, Tonemap, save_gif, save_png};
+pub use render::{Kernel, MAX_RASTER_SIDE, Raster, Splatter, Tonemap, save_gif, save_png};
 pub use scene::{Move, SceneBlend, SceneFrame, SceneIteration};
 pub use sequence::{Animator, Sequence, npy_bytes, uniform_times, write_npy};
 pub use target::{KeyFrame, Target};

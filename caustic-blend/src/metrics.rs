@@ -16,9 +16,9 @@
 //! number of frames against it; [`knn_preservation`] and [`tearing`] are one-shot calls.
 
 use rayon::prelude::*;
-use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
+use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation, mitigate_underflow};
 
-use crate::photons::validate_points;
+use crate::photons::{check_extent, validate_points};
 use crate::{BlendError, Point, What};
 
 /// Neighbours per photon of the kNN preservation metric.
@@ -116,9 +116,17 @@ impl Structure {
         self.k
     }
 
-    /// The source neighbours of point `i`, nearest first.
-    pub fn neighbours(&self, i: usize) -> &[u32] {
-        &self.neighbours[i * self.k..(i + 1) * self.k]
+    /// The source neighbours of point `i`, nearest first, or a
+    /// [`BlendError::IndexOutOfRange`] when `i` is not below [`Structure::len`].
+    pub fn neighbours(&self, i: usize) -> Result<&[u32], BlendError> {
+        if i >= self.m {
+            return Err(BlendError::IndexOutOfRange {
+                name: "point",
+                index: i,
+                len: self.m,
+            });
+        }
+        Ok(&self.neighbours[i * self.k..(i + 1) * self.k])
     }
 
     /// The source's Delaunay edges `[u, v]` with u < v, sorted.
@@ -240,7 +248,16 @@ impl HasPosition for Vertex {
 /// The points are first moved to their bounding box's centre and scaled by a power of two
 /// into [−1, 1]²: spade refuses coordinates below about 10⁻⁴³ or above 10⁷⁵ in magnitude, and
 /// the edges do not depend on where the set lies or how large it is.
+///
+/// The points are checked as the rest of the crate's (as [`What::Source`]): non-empty,
+/// finite, within [`crate::MAX_COORDINATE`], and, unless they all coincide (no edges),
+/// spanning at least [`crate::MIN_EXTENT`]; outside these the power of two overflows.
 pub fn delaunay_edges(points: &[Point]) -> Result<Vec<[u32; 2]>, BlendError> {
+    validate_points(points, What::Source)?;
+    match check_extent(points, What::Source) {
+        Ok(()) | Err(BlendError::Coincident { .. }) => {}
+        Err(e) => return Err(e),
+    }
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in points {
         for k in 0..2 {
@@ -259,7 +276,9 @@ pub fn delaunay_edges(points: &[Point]) -> Result<Vec<[u32; 2]>, BlendError> {
         .iter()
         .enumerate()
         .map(|(i, p)| Vertex {
-            p: Point2::new((p[0] - c[0]) * scale, (p[1] - c[1]) * scale),
+            // a coordinate within 1.8e-43 of the centre's (after scaling; the set's half extent
+            // is 1 here) would be spade's TooSmall: spade's own mitigation rounds it to 0
+            p: mitigate_underflow(Point2::new((p[0] - c[0]) * scale, (p[1] - c[1]) * scale)),
             i: i as u32,
         })
         .collect();

@@ -66,7 +66,7 @@ impl MultiBlend {
                     return Err(BlendError::UnknownId(id));
                 }
                 let p = params.seed(derive(params.seed, Stream::Caustic, id as u64));
-                Ok((id, Blend::new(&source.select(&idx), target, p)?))
+                Ok((id, Blend::new(&source.select(&idx)?, target, p)?))
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(MultiBlend { blends })
@@ -106,7 +106,7 @@ impl MultiBlend {
         let done: Vec<Result<Part, BlendError>> = todo
             .into_par_iter()
             .map(|(id, blend, idx)| {
-                let it = blend.iteration(&photons.select(&idx), index)?;
+                let it = blend.iteration(&photons.select(&idx)?, index)?;
                 Ok((id, idx, it))
             })
             .collect();

@@ -133,9 +133,19 @@ impl Path {
         }
     }
 
-    /// The blended position `(1 − w) p(t) + w q(t)`.
+    /// The blended position `(1 − w) p(t) + w q(t)`: exactly `a` at t = 0 and `g` at t = 1,
+    /// for every w.
     #[inline]
     pub fn at(&self, t: f64, w: f64) -> Point {
+        // p and q meet at the ends, but their blend rounds (0.7·0.1 + 0.3·0.1 =
+        // 0.09999999999999999), and DESIGN §2 pins the ends exactly; only the ends, so
+        // 0 < t < 1 keeps its bits
+        if t == 0.0 {
+            return self.a;
+        }
+        if t == 1.0 {
+            return self.g;
+        }
         let p = linear(self.a, self.g, t);
         if w == 0.0 {
             return p;

@@ -120,9 +120,17 @@ impl Photons {
         self.flux.iter().sum()
     }
 
-    /// The photons at `indices`, in that order (ids dropped).
-    pub fn select(&self, indices: &[usize]) -> Photons {
-        Photons {
+    /// The photons at `indices`, in that order (ids dropped); an index past the last photon
+    /// is an [`BlendError::IndexOutOfRange`].
+    pub fn select(&self, indices: &[usize]) -> Result<Photons, BlendError> {
+        if let Some(&index) = indices.iter().find(|&&i| i >= self.len()) {
+            return Err(BlendError::IndexOutOfRange {
+                name: "photon index",
+                index,
+                len: self.len(),
+            });
+        }
+        Ok(Photons {
             positions: indices.iter().map(|&i| self.positions[i]).collect(),
             flux: indices.iter().map(|&i| self.flux[i]).collect(),
             rgb: self
@@ -130,7 +138,7 @@ impl Photons {
                 .as_ref()
                 .map(|c| indices.iter().map(|&i| c[i]).collect()),
             ids: None,
-        }
+        })
     }
 
     /// Check positions (non-empty, finite) and fluxes (finite, non-negative, positive sum).

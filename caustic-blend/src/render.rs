@@ -48,15 +48,40 @@ pub struct Raster {
     count: usize,
 }
 
+/// The largest width or height of a [`Raster`] and a [`Splatter`] (a 16384² raster already
+/// takes 6.4 GB).
+pub const MAX_RASTER_SIDE: usize = 16384;
+
 impl Raster {
     /// A black raster.
+    ///
+    /// # Panics
+    ///
+    /// If a side exceeds [`MAX_RASTER_SIDE`] (without the cap `width · height` could wrap
+    /// around and give a raster without pixels); [`Raster::try_new`] returns an error instead.
     pub fn new(width: usize, height: usize) -> Raster {
-        Raster {
+        match Raster::try_new(width, height) {
+            Ok(r) => r,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// A black raster, or a [`BlendError::BadParameter`] when a side exceeds
+    /// [`MAX_RASTER_SIDE`].
+    pub fn try_new(width: usize, height: usize) -> Result<Raster, BlendError> {
+        if width > MAX_RASTER_SIDE || height > MAX_RASTER_SIDE {
+            return Err(BlendError::BadParameter {
+                name: "image size",
+                value: width.max(height) as f64,
+                expected: "width and height at most 16384",
+            });
+        }
+        Ok(Raster {
             width,
             height,
             data: vec![[0.0; 3]; width * height],
             count: 0,
-        }
+        })
     }
 
     /// Width in pixels.
@@ -79,11 +104,18 @@ impl Raster {
         self.count
     }
 
-    /// The mean over accumulated frames of pixel (x, y).
-    pub fn mean(&self, x: usize, y: usize) -> [f64; 3] {
+    /// The mean over accumulated frames of pixel (x, y), or a
+    /// [`BlendError::IndexOutOfRange`] outside the raster.
+    pub fn mean(&self, x: usize, y: usize) -> Result<[f64; 3], BlendError> {
+        // each coordinate on its own: x = width would otherwise read pixel (0, y + 1)
+        for (name, index, len) in [("pixel x", x, self.width), ("pixel y", y, self.height)] {
+            if index >= len {
+                return Err(BlendError::IndexOutOfRange { name, index, len });
+            }
+        }
         let c = self.count.max(1) as f64;
         let p = self.data[y * self.width + x];
-        [p[0] / c, p[1] / c, p[2] / c]
+        Ok([p[0] / c, p[1] / c, p[2] / c])
     }
 
     /// Σ over pixels and channels of the mean raster, per channel.
@@ -181,8 +213,12 @@ impl Splatter {
         self.height
     }
 
-    fn check(&self) -> Result<(), BlendError> {
-        if self.width == 0 || self.height == 0 || self.width > 16384 || self.height > 16384 {
+    pub(crate) fn check(&self) -> Result<(), BlendError> {
+        if self.width == 0
+            || self.height == 0
+            || self.width > MAX_RASTER_SIDE
+            || self.height > MAX_RASTER_SIDE
+        {
             return Err(BlendError::BadParameter {
                 name: "image size",
                 value: (self.width.min(self.height)) as f64,
@@ -202,6 +238,17 @@ impl Splatter {
                 name: "view",
                 value: hi[0] - lo[0],
                 expected: "a finite box with x_max > x_min and y_max > y_min",
+            });
+        }
+        // a finite box can still map to no pixel: a tiny one (1e-320 wide) makes the scale ∞,
+        // a huge one (±1.7e308) makes it 0 or its center ∞, and to_pixel then gives NaN for
+        // every particle, which would be dropped without a word
+        let (scale, origin) = self.mapping();
+        if !(scale.is_finite() && scale > 0.0 && origin.iter().all(|v| v.is_finite())) {
+            return Err(BlendError::BadParameter {
+                name: "view",
+                value: hi[0] - lo[0],
+                expected: "a box whose pixels per unit and center are finite and non-zero",
             });
         }
         if !self.tint.iter().all(|v| v.is_finite() && *v >= 0.0) {
@@ -231,6 +278,8 @@ impl Splatter {
 
     /// Splat one frame into a new raster.
     pub fn render(&self, frame: &Frame) -> Result<Raster, BlendError> {
+        // the size first: Raster::new must not see a side above the cap
+        self.check()?;
         let mut r = Raster::new(self.width, self.height);
         self.accumulate(frame, &mut r)?;
         Ok(r)
@@ -253,6 +302,16 @@ impl Splatter {
                 points: n,
                 values: frame.flux.len(),
                 name: "fluxes",
+            });
+        }
+        if let Some(rgb) = &frame.rgb
+            && rgb.len() != n
+        {
+            return Err(BlendError::LengthMismatch {
+                what: crate::What::Frame,
+                points: n,
+                values: rgb.len(),
+                name: "colours",
             });
         }
         let (r, r2) = (self.radius, self.radius * self.radius);

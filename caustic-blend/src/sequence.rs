@@ -123,6 +123,8 @@ impl Animator {
             return Err(BlendError::BadTime(t));
         }
         let first = blend.iteration(photons, 0)?;
+        // the size before the rasters: Raster::new must not see a side above the cap
+        self.splatter.check()?;
         let mut rasters: Vec<Raster> = times
             .iter()
             .map(|_| Raster::new(self.splatter.width(), self.splatter.height()))
@@ -190,7 +192,7 @@ impl Sequence {
                     .zip(&names)
                     .map(|((img, f), [png, npy])| {
                         save_png(img, png)?;
-                        write_npy(npy, &f.rows())
+                        write_npy(npy, &f.rows()?)
                     })
                     .collect::<Vec<Result<(), BlendError>>>()
             },

@@ -125,6 +125,10 @@ pub fn cardioid(m: usize, seed: u64) -> Photons {
 /// stroke by `width · u²` (u uniform), so the density diverges like d^(−1/2) at the stroke
 /// (the bright, sharp edge of a fold caustic) and fades over `width`. Warm gold light whose
 /// brightness varies smoothly along the stroke (so photon fluxes differ).
+///
+/// A curve of fewer than two points, of zero length, or whose length is not finite (a NaN
+/// coordinate, or points so far apart that the length overflows) gives `m` photons at its
+/// first point.
 pub fn stroke(curve: &[Point], width: f64, m: usize, seed: u64) -> Photons {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut cum = vec![0.0];
@@ -134,7 +138,8 @@ pub fn stroke(curve: &[Point], width: f64, m: usize, seed: u64) -> Photons {
     }
     let total = cum.last().copied().unwrap_or(0.0);
     let (mut pos, mut rgb) = (Vec::with_capacity(m), Vec::with_capacity(m));
-    if curve.len() < 2 || total.is_nan() || total <= 0.0 {
+    // random_range(0.0..∞) panics: an infinite length has no uniform arc length either
+    if curve.len() < 2 || !total.is_finite() || total <= 0.0 {
         return photons(
             vec![curve.first().copied().unwrap_or([0.0; 2]); m],
             vec![[1.0; 3]; m],

@@ -261,7 +261,14 @@ impl KeyFrame {
                     None => vec![1.0 / m as f64; m],
                     Some(w) => {
                         let total: f64 = idx.iter().map(|&k| w[k]).sum();
-                        if total > 0.0 {
+                        if total.is_infinite() {
+                            // finite weights can sum to ∞, and w / ∞ = 0 would lose all the
+                            // target flux: shares of the weights over their maximum then (only
+                            // then, so ordinary weights keep their bits)
+                            let max = idx.iter().map(|&k| w[k]).fold(0.0, f64::max);
+                            let total: f64 = idx.iter().map(|&k| w[k] / max).sum();
+                            idx.iter().map(|&k| w[k] / max / total).collect()
+                        } else if total > 0.0 {
                             idx.iter().map(|&k| w[k] / total).collect()
                         } else {
                             // the drawn points all have weight 0: spread the flux evenly

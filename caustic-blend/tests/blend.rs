@@ -2,8 +2,8 @@
 //! several caustics, animated targets, the baselines, and every bad input.
 
 use caustic_blend::{
-    AssignMethod, Blend, BlendError, BlendParams, Frame, KeyFrame, MultiBlend, Photons,
-    RefineMethod, SubsetOptimizer, Target, What, luminance, sources,
+    Animator, AssignMethod, Blend, BlendError, BlendParams, Frame, KeyFrame, MultiBlend, Photons,
+    RefineMethod, Splatter, SubsetOptimizer, Target, What, luminance, sources,
 };
 use caustic_target::{Align, Canvas, Distribution2D, LumaImage, Shape};
 
@@ -533,7 +533,7 @@ fn frames_have_rows_and_per_photon_positions() {
     .unwrap();
     let it = blend.iteration(&photons, 0).unwrap();
     let f = it.at(0.0).unwrap();
-    let rows = f.rows();
+    let rows = f.rows().unwrap();
     assert_eq!(rows.len(), f.len());
     assert_eq!(
         rows[0],
@@ -545,7 +545,7 @@ fn frames_have_rows_and_per_photon_positions() {
         ]
     );
     // at t = 0 every particle of a photon sits on it, so the barycenters are the photons
-    let per = f.per_photon(photons.len());
+    let per = f.per_photon(photons.len()).unwrap();
     for (p, q) in per.iter().zip(photons.positions()) {
         assert!((p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12);
     }
@@ -926,7 +926,7 @@ mod invariants {
                 seen.sort_unstable();
                 prop_assert_eq!(seen, (0..m).collect::<Vec<_>>());
             }
-            let start = it.at(0.0).unwrap().per_photon(m);
+            let start = it.at(0.0).unwrap().per_photon(m).unwrap();
             if it.is_bijective() {
                 prop_assert_eq!(&start, &src);
             } else {
@@ -939,4 +939,153 @@ mod invariants {
             prop_assert!(f.positions.iter().all(|p| p[0].is_finite() && p[1].is_finite()));
         }
     }
+}
+
+/// A photon of zero flux is valid input, but a transport plan gives it no mass: it still
+/// gets a particle (at itself at t = 0, massless on its nearest sample at t = 1), so frames
+/// have one barycenter per photon and the metrics and the animator work, as with LAP.
+#[test]
+fn baselines_keep_a_particle_for_a_photon_of_zero_flux() {
+    let s = sources::c_caustic(400, 1);
+    let mut fl = s.flux().to_vec();
+    fl[7] = 0.0;
+    let p = Photons::with_flux(s.positions().to_vec(), fl).unwrap();
+    let d2 = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+    for method in [AssignMethod::Emd, AssignMethod::Sinkhorn, AssignMethod::Lap] {
+        for chunk in [2000, 150] {
+            let params = BlendParams::new().method(method).baseline_chunk(chunk);
+            let b = Blend::new(&p, star(), params).unwrap();
+            let it = b.iteration(&p, 0).unwrap();
+            let f0 = it.at(0.0).unwrap();
+            assert!(f0.source.contains(&7), "{method:?}");
+            assert!(
+                f0.source
+                    .iter()
+                    .zip(&f0.positions)
+                    .all(|(&i, q)| *q == p.positions()[i])
+            );
+            let f1 = it.at(1.0).unwrap();
+            if let Some(plan) = it.plan() {
+                let l: Vec<_> = plan.iter().filter(|l| l.i == 7).collect();
+                assert_eq!(l.len(), 1, "{method:?}");
+                assert_eq!((l[0].from, l[0].to), (0.0, 0.0));
+                let b = it.target_points();
+                assert!(plan.iter().zip(&f1.positions).all(|(l, q)| *q == b[l.j]));
+                if chunk == 2000 {
+                    // one chunk: the nearest of all samples
+                    let a = p.positions()[7];
+                    let best = b.iter().map(|&q| d2(a, q)).fold(f64::INFINITY, f64::min);
+                    assert!(d2(a, b[l[0].j]) <= best * (1.0 + 1e-12));
+                }
+            }
+            let mid = it.at(0.5).unwrap();
+            assert!((mid.total_flux() - p.total_flux()).abs() < 1e-12);
+            let per = mid.per_photon(p.len()).unwrap();
+            assert!(per.iter().all(|q| q[0].is_finite() && q[1].is_finite()));
+            it.metrics(&mid).unwrap();
+            Animator::new(Splatter::new(32, 32))
+                .run(&b, &p, &[0.0, 0.5, 1.0])
+                .unwrap();
+        }
+    }
+}
+
+/// Finite weights whose sum overflows to ∞ still share the target flux (w / ∞ would be 0).
+#[test]
+fn weights_summing_past_the_largest_f64_keep_the_target_flux() {
+    let s = sources::c_caustic(300, 1);
+    let pts: Vec<[f64; 2]> = sources::s_caustic(100, 2).positions().to_vec();
+    let flux_of = |t: Target| {
+        let b = Blend::new(&s, t, BlendParams::new().subset(30)).unwrap();
+        b.iteration(&s, 0).unwrap().target_flux().to_vec()
+    };
+    // equal weights: the flux of the unweighted target, bit for bit
+    let huge = flux_of(Target::weighted_points(pts.clone(), vec![1e308; 100]).unwrap());
+    assert_eq!(huge, flux_of(Target::points(pts.clone()).unwrap()));
+    // unequal: in proportion, summing to the photons' flux
+    let w: Vec<f64> = (0..100)
+        .map(|k| if k % 2 == 0 { 1e308 } else { 5e307 })
+        .collect();
+    let t = Target::weighted_points(pts, w).unwrap();
+    let b = Blend::new(&s, t, BlendParams::new().subset(30)).unwrap();
+    let it = b.iteration(&s, 0).unwrap();
+    let total: f64 = it.target_flux().iter().sum();
+    assert!((total - s.total_flux()).abs() < 1e-12, "{total}");
+    let (lo, hi) = it
+        .target_flux()
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!((hi / lo - 2.0).abs() < 1e-12, "{lo} {hi}");
+}
+
+/// Indices from the caller (photon selections, the photon count of a frame, hand-built
+/// frames with fields of different lengths) are typed errors, not index panics.
+#[test]
+fn indices_and_lengths_out_of_range_are_typed_errors() {
+    let s = sources::c_caustic(300, 1);
+    assert_eq!(s.select(&[0, 299]).unwrap().len(), 2);
+    assert_eq!(
+        s.select(&[0, 300]).unwrap_err(),
+        BlendError::IndexOutOfRange {
+            name: "photon index",
+            index: 300,
+            len: 300
+        }
+    );
+    let b = Blend::new(&s, star(), BlendParams::new().subset(30)).unwrap();
+    let it = b.iteration(&s, 0).unwrap();
+    let f = it.at(0.5).unwrap();
+    assert_eq!(f.per_photon(300).unwrap(), f.positions);
+    assert_eq!(
+        f.per_photon(10).unwrap_err(),
+        BlendError::IndexOutOfRange {
+            name: "source index",
+            index: 10,
+            len: 10
+        }
+    );
+    // a frame of another photon set: its source indices are past this iteration's photons
+    let more = sources::c_caustic(400, 2);
+    let g = b.iteration(&more, 0).unwrap().at(0.5).unwrap();
+    assert!(matches!(
+        it.metrics(&g),
+        Err(BlendError::IndexOutOfRange { index: 300, .. })
+    ));
+    let short_flux = Frame {
+        positions: vec![[0.0; 2]; 3],
+        flux: vec![1.0],
+        source: vec![0, 1, 2],
+        ..Frame::default()
+    };
+    let mismatch = |values, name| BlendError::LengthMismatch {
+        what: What::Frame,
+        points: 3,
+        values,
+        name,
+    };
+    assert_eq!(short_flux.rows().unwrap_err(), mismatch(1, "fluxes"));
+    assert_eq!(short_flux.per_photon(3).unwrap_err(), mismatch(1, "fluxes"));
+    let short_source = Frame {
+        source: vec![0],
+        flux: vec![1.0; 3],
+        ..short_flux
+    };
+    assert_eq!(
+        short_source.rows().unwrap_err(),
+        mismatch(1, "source indices")
+    );
+    assert_eq!(
+        short_source.per_photon(3).unwrap_err(),
+        mismatch(1, "source indices")
+    );
+}
+
+/// A curve whose length overflows has no uniform arc length: degenerate, not a panic in
+/// the sampler.
+#[test]
+fn a_stroke_of_overflowing_length_is_degenerate() {
+    let p = sources::stroke(&[[-1e308, 0.0], [1e308, 0.0]], 0.1, 10, 1);
+    assert_eq!(p.len(), 10);
+    assert!(p.positions().iter().all(|q| *q == [-1e308, 0.0]));
+    assert!((p.total_flux() - 1.0).abs() < 1e-12);
 }

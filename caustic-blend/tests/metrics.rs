@@ -4,7 +4,7 @@
 use std::collections::BTreeSet;
 
 use caustic_blend::metrics::{delaunay_edges, knn_preservation, tearing};
-use caustic_blend::{Blend, BlendError, BlendParams, Photons, Structure, Target};
+use caustic_blend::{Blend, BlendError, BlendParams, Photons, Structure, Target, What};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -107,7 +107,12 @@ fn knn_lists_match_brute_force() {
         let s = Structure::new(&p).unwrap();
         let want = brute_knn(&p, 8.min(n - 1));
         for (i, w) in want.iter().enumerate() {
-            let got: Vec<usize> = s.neighbours(i).iter().map(|&j| j as usize).collect();
+            let got: Vec<usize> = s
+                .neighbours(i)
+                .unwrap()
+                .iter()
+                .map(|&j| j as usize)
+                .collect();
             assert_eq!(&got, w, "point {i}");
         }
     }
@@ -191,7 +196,7 @@ fn metrics_match_scipy() {
             .iter()
             .map(|v| v.as_u64().unwrap() as u32)
             .collect();
-        assert_eq!(s.neighbours(i), want.as_slice(), "point {i}");
+        assert_eq!(s.neighbours(i).unwrap(), want.as_slice(), "point {i}");
     }
     let f: serde_json::Value =
         serde_json::from_str(include_str!("fixtures/delaunay.json")).unwrap();
@@ -288,5 +293,71 @@ fn bad_metric_inputs_are_typed_errors() {
             .unwrap()
             .k(),
         caustic_blend::metrics::MAX_K.min(src.len() - 1)
+    );
+}
+
+/// `delaunay_edges` is public: its input is checked as the rest of the crate's, since its
+/// power-of-two scale overflowed at f64's extremes (a 2e308 span gave no edges, a 1e-310
+/// span spade's "TooLarge").
+#[test]
+fn delaunay_edges_check_their_input() {
+    assert_eq!(
+        delaunay_edges(&[]).unwrap_err(),
+        BlendError::Empty(What::Source)
+    );
+    assert!(matches!(
+        delaunay_edges(&[[f64::NAN, 0.0], [0.0, 0.0], [1.0, 0.0]]),
+        Err(BlendError::NonFinite { index: 0, .. })
+    ));
+    assert!(matches!(
+        delaunay_edges(&[[-1e308, 0.0], [1e308, 0.0], [0.0, 1e308]]),
+        Err(BlendError::OutOfRange { index: 0, .. })
+    ));
+    let tiny = [[0.0, 0.0], [1e-310, 0.0], [0.0, 1e-310], [1e-310, 1e-310]];
+    assert!(matches!(
+        delaunay_edges(&tiny),
+        Err(BlendError::TinyExtent {
+            what: What::Source,
+            ..
+        })
+    ));
+    assert!(matches!(
+        Structure::new(&tiny),
+        Err(BlendError::TinyExtent { .. })
+    ));
+    // coincident points have no edges, as before
+    assert!(delaunay_edges(&[[1.0, 1.0]; 5]).unwrap().is_empty());
+    // within the bounds, the scale does not change the edges
+    let unit = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.1]];
+    for k in [1e-149, 1e149] {
+        let scaled: Vec<[f64; 2]> = unit.iter().map(|p| [p[0] * k, p[1] * k]).collect();
+        assert_eq!(
+            delaunay_edges(&scaled).unwrap(),
+            delaunay_edges(&unit).unwrap()
+        );
+    }
+}
+
+/// A coordinate a hair (below spade's 1.8e-43) off the box's centre was spade's
+/// "TooSmall" for valid points; it rounds to the centre.
+#[test]
+fn delaunay_edges_take_coordinates_next_to_the_centre() {
+    let p = [[-1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1e-50, -0.5]];
+    let q = [[-1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, -0.5]];
+    assert_eq!(delaunay_edges(&p).unwrap(), delaunay_edges(&q).unwrap());
+    assert_eq!(Structure::new(&p).unwrap().edges().len(), 5);
+}
+
+#[test]
+fn neighbours_of_a_point_past_the_last_are_a_typed_error() {
+    let s = Structure::new(&uniform(10, 1)).unwrap();
+    assert_eq!(s.neighbours(9).unwrap().len(), 8);
+    assert_eq!(
+        s.neighbours(10).unwrap_err(),
+        BlendError::IndexOutOfRange {
+            name: "point",
+            index: 10,
+            len: 10
+        }
     );
 }

@@ -160,6 +160,31 @@ fn w_zero_is_linear_and_w_one_is_the_spline() {
     }
 }
 
+/// t = 0 is the source and t = 1 the target bit for bit whatever w, although the blend
+/// (1 − w)·p + w·q of two equal points rounds; 0 < t < 1 is that blend, unchanged.
+#[test]
+fn the_ends_are_exact_for_every_w() {
+    let p = Path::new([0.1, 0.2], [1.0, 1.0], [2.0, 0.0]);
+    let (v, w) = (0.7, 0.3);
+    assert_ne!(v * 0.1 + w * 0.1, 0.1); // what the blend alone gives
+    assert_eq!(p.at(0.0, w), [0.1, 0.2]);
+    assert_eq!(p.at(1.0, w), [2.0, 0.0]);
+    for k in 0..200 {
+        let a = [0.1 + k as f64 * 0.0137, -0.3 - k as f64 * 0.0071];
+        let g = [a[1] * 3.1, a[0] * 0.7];
+        let p = Path::new(a, [a[0] + 0.5, a[1] - 0.2], g);
+        for w in [0.1, 0.3, 0.5, 0.7, 0.9, 1.0] {
+            assert_eq!(p.at(0.0, w), a, "{k} {w}");
+            assert_eq!(p.at(1.0, w), g, "{k} {w}");
+            for t in [1e-300, 0.25, 0.5, 1.0 - f64::EPSILON] {
+                let (l, q) = (linear(a, g, t), p.spline(t));
+                let want = [(1.0 - w) * l[0] + w * q[0], (1.0 - w) * l[1] + w * q[1]];
+                assert_eq!(p.at(t, w), want);
+            }
+        }
+    }
+}
+
 proptest! {
     #[test]
     fn ends_are_the_control_points(
@@ -169,12 +194,9 @@ proptest! {
         w in 0.0f64..=1.0,
     ) {
         let p = Path::new(a, y, g);
-        let s = p.at(0.0, w);
-        prop_assert!((s[0] - a[0]).abs() <= 1e-12 * (1.0 + a[0].abs()));
-        prop_assert!((s[1] - a[1]).abs() <= 1e-12 * (1.0 + a[1].abs()));
-        let e = p.at(1.0, w);
-        prop_assert!((e[0] - g[0]).abs() <= 1e-9 * (1.0 + g[0].abs()));
-        prop_assert!((e[1] - g[1]).abs() <= 1e-9 * (1.0 + g[1].abs()));
+        // exactly (DESIGN §2)
+        prop_assert_eq!(p.at(0.0, w), a);
+        prop_assert_eq!(p.at(1.0, w), g);
         // the path never leaves a generous hull of its control points (no blow-up)
         let span = (0..2).map(|d| a[d].max(y[d]).max(g[d]) - a[d].min(y[d]).min(g[d])).fold(0.0, f64::max);
         for k in 0..=10 {

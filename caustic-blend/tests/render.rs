@@ -2,8 +2,8 @@
 //! PNG, GIF and .npy files (read back).
 
 use caustic_blend::{
-    Animator, Blend, BlendError, BlendParams, Frame, Kernel, Raster, Splatter, Target, Tonemap,
-    npy_bytes, save_gif, save_png, sources, uniform_times, write_npy,
+    Animator, Blend, BlendError, BlendParams, Frame, Kernel, MAX_RASTER_SIDE, Raster, Splatter,
+    Target, Tonemap, What, npy_bytes, save_gif, save_png, sources, uniform_times, write_npy,
 };
 use caustic_target::{Canvas, Shape};
 
@@ -62,7 +62,7 @@ fn the_view_maps_y_up_and_keeps_the_aspect() {
         .radius(0.5)
         .render(&frame(vec![[-0.95, 0.95]], vec![1.0]))
         .unwrap();
-    assert!(r.mean(0, 0)[0] > 0.0);
+    assert!(r.mean(0, 0).unwrap()[0] > 0.0);
     // particles outside are dropped, not clamped
     let r = Splatter::new(10, 10)
         .render(&frame(vec![[5.0, 0.0]], vec![1.0]))
@@ -135,6 +135,125 @@ fn bad_render_inputs_are_typed_errors() {
     assert!(matches!(err, BlendError::Write { .. }));
     assert!(!std::path::Path::new("/nonexistent-dir/.a.png.partial").exists());
     assert!(uniform_times(0).is_err());
+}
+
+/// A frame's public fields can disagree in length: colours are checked as fluxes are.
+#[test]
+fn colours_of_another_length_are_a_typed_error() {
+    let mut f = frame(vec![[0.0; 2]; 3], vec![1.0; 3]);
+    f.rgb = Some(vec![]);
+    assert_eq!(
+        Splatter::new(16, 16).render(&f).unwrap_err(),
+        BlendError::LengthMismatch {
+            what: What::Frame,
+            points: 3,
+            values: 0,
+            name: "colours"
+        }
+    );
+    f.rgb = Some(vec![[1.0; 3]; 3]);
+    assert!(Splatter::new(16, 16).render(&f).is_ok());
+}
+
+/// Both coordinates are bounds-checked: (4, 0) of a 4 × 4 raster is not pixel (0, 1).
+#[test]
+fn pixels_outside_the_raster_are_typed_errors() {
+    let r = Splatter::new(4, 4)
+        .render(&frame(vec![[-0.75, 0.25]], vec![1.0]))
+        .unwrap();
+    assert!(r.mean(0, 1).unwrap()[0] > 0.0);
+    assert_eq!(
+        r.mean(4, 0).unwrap_err(),
+        BlendError::IndexOutOfRange {
+            name: "pixel x",
+            index: 4,
+            len: 4
+        }
+    );
+    assert_eq!(
+        r.mean(0, 4).unwrap_err(),
+        BlendError::IndexOutOfRange {
+            name: "pixel y",
+            index: 4,
+            len: 4
+        }
+    );
+    assert_eq!(r.mean(3, 3).unwrap(), [0.0; 3]);
+}
+
+/// width · height wrapped in release builds (a 2³³ × 2³³ raster with no pixels); sides are
+/// capped as the splatter's are.
+#[test]
+fn rasters_above_the_side_cap_are_refused() {
+    for (w, h) in [
+        (1usize << 33, 1usize << 33),
+        (MAX_RASTER_SIDE + 1, 1),
+        (1, usize::MAX),
+    ] {
+        assert!(
+            matches!(
+                Raster::try_new(w, h),
+                Err(BlendError::BadParameter {
+                    name: "image size",
+                    ..
+                })
+            ),
+            "{w} × {h}"
+        );
+        assert!(std::panic::catch_unwind(|| Raster::new(w, h)).is_err());
+        let s = Splatter::new(w, h);
+        assert!(matches!(
+            s.render(&Frame::default()),
+            Err(BlendError::BadParameter {
+                name: "image size",
+                ..
+            })
+        ));
+    }
+    let r = Raster::try_new(MAX_RASTER_SIDE, 1).unwrap();
+    assert_eq!(
+        (r.data().len(), r.width()),
+        (MAX_RASTER_SIDE, MAX_RASTER_SIDE)
+    );
+    assert_eq!(Raster::new(0, 0).data().len(), 0);
+    let photons = sources::c_caustic(300, 1);
+    let star = Target::luma(&Canvas::new(48, 48).shape(Shape::Star).unwrap());
+    let blend = Blend::new(&photons, star, BlendParams::new().subset(30)).unwrap();
+    assert!(matches!(
+        Animator::new(Splatter::new(1 << 33, 1 << 33)).run(&blend, &photons, &[0.5]),
+        Err(BlendError::BadParameter {
+            name: "image size",
+            ..
+        })
+    ));
+}
+
+/// A finite view can still map no particle to a pixel (pixels per unit ∞ or 0, an
+/// infinite center): refused, instead of a silently black image.
+#[test]
+fn views_without_a_finite_mapping_are_refused() {
+    let f = frame(vec![[0.0, 0.0]], vec![1.0]);
+    for view in [
+        [[0.0, 0.0], [1e-320, 1e-320]],
+        [[-1.7e308, -1.7e308], [1.7e308, 1.7e308]],
+        [[1e308, 1e308], [1.7e308, 1.7e308]],
+    ] {
+        assert!(
+            matches!(
+                Splatter::new(8, 8).view(view).render(&f),
+                Err(BlendError::BadParameter { name: "view", .. })
+            ),
+            "{view:?}"
+        );
+    }
+    // small and large views that do map still render the particle
+    for view in [
+        [[-1e-300, -1e-300], [1e-300, 1e-300]],
+        [[-1e300, -1e300], [1e300, 1e300]],
+    ] {
+        let r = Splatter::new(8, 8).view(view).render(&f).unwrap();
+        assert!((r.total()[0] - 1.0).abs() < 1e-12, "{view:?}");
+    }
 }
 
 #[test]
