@@ -57,11 +57,27 @@ pub(crate) fn first_non_finite(a: &[f64]) -> Option<(usize, f64)> {
 /// Returns eigenvalues in descending order and the matching unit eigenvectors (`vectors[k]`
 /// belongs to `values[k]`), mutually orthogonal to rounding. The sign of each eigenvector is
 /// whatever Jacobi produced; callers apply their own sign rule.
+///
+/// Works at every finite scale: the matrix is scaled by a power of two near its largest
+/// entry before iterating, so the sums of squares in the stop test neither overflow nor
+/// underflow (unscaled, entries above ~1e154 or below ~1e-162 pass it before any rotation).
+/// Power-of-two scaling is exact, so at ordinary scales the result is bit-identical to the
+/// unscaled iteration.
 pub fn symmetric_eigen3(m: [[f64; 3]; 3]) -> ([f64; 3], [Vec3; 3]) {
+    let max = [m[0][0], m[0][1], m[0][2], m[1][1], m[1][2], m[2][2]]
+        .iter()
+        .fold(0.0f64, |acc, v| acc.max(v.abs()));
+    // Non-finite or zero matrices are iterated as given (NaN/∞ propagate, zero is diagonal).
+    let e = if max.is_finite() && max > 0.0 {
+        exponent(max)
+    } else {
+        0
+    };
+    let s = |v: f64| mul_pow2(v, -e);
     let mut a = [
-        [m[0][0], m[0][1], m[0][2]],
-        [m[0][1], m[1][1], m[1][2]],
-        [m[0][2], m[1][2], m[2][2]],
+        [s(m[0][0]), s(m[0][1]), s(m[0][2])],
+        [s(m[0][1]), s(m[1][1]), s(m[1][2])],
+        [s(m[0][2]), s(m[1][2]), s(m[2][2])],
     ];
     // Columns of v are the eigenvectors.
     let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -101,7 +117,7 @@ pub fn symmetric_eigen3(m: [[f64; 3]; 3]) -> ([f64; 3], [Vec3; 3]) {
             }
         }
     }
-    let vals = [a[0][0], a[1][1], a[2][2]];
+    let vals = [a[0][0], a[1][1], a[2][2]].map(|v| mul_pow2(v, e));
     let mut order = [0usize, 1, 2];
     // Descending; ties keep Jacobi's order, so the result is deterministic.
     order.sort_by(|&i, &j| vals[j].total_cmp(&vals[i]));
@@ -110,6 +126,33 @@ pub fn symmetric_eigen3(m: [[f64; 3]; 3]) -> ([f64; 3], [Vec3; 3]) {
         [vals[order[0]], vals[order[1]], vals[order[2]]],
         [col(order[0]), col(order[1]), col(order[2])],
     )
+}
+
+/// ⌊log₂ x⌋ for finite x > 0 (subnormals included). (caustic-project and caustic-target
+/// each keep this and [`mul_pow2`]: the two crates share no dependency, DESIGN.md §1.)
+fn exponent(x: f64) -> i32 {
+    let biased = ((x.to_bits() >> 52) & 0x7ff) as i32;
+    if biased == 0 {
+        // Subnormal: normalize first (2^64 is exact).
+        exponent(x * f64::from_bits((1023 + 64) << 52)) - 64
+    } else {
+        biased - 1023
+    }
+}
+
+/// x · 2ⁿ, in steps whose factors are representable (2ⁿ alone is not for |n| > 1022);
+/// exact unless the result over- or underflows.
+fn mul_pow2(mut x: f64, mut n: i32) -> f64 {
+    let pow2 = |k: i32| f64::from_bits(((k + 1023) as u64) << 52);
+    while n > 1000 {
+        x *= pow2(1000);
+        n -= 1000;
+    }
+    while n < -1000 {
+        x *= pow2(-1000);
+        n += 1000;
+    }
+    x * pow2(n)
 }
 
 #[cfg(test)]
@@ -131,6 +174,40 @@ mod tests {
         assert_eq!(l, [3.0, 2.0, 1.0]);
         assert_eq!(v[0].map(f64::abs), [0.0, 1.0, 0.0]);
         assert_eq!(v[1].map(f64::abs), [0.0, 0.0, 1.0]);
+    }
+
+    // The stop test's sums of squares used to overflow (or underflow) and end the iteration
+    // before any rotation, returning the unrotated diagonal.
+    #[test]
+    fn extreme_scales_match_the_unit_scale_exactly() {
+        let (l, _) = symmetric_eigen3([[1e160, 1e160, 0.0], [1e160, 1e160, 0.0], [0.0, 0.0, 1.0]]);
+        assert!((l[0] / 2e160 - 1.0).abs() < 1e-15, "{l:?}");
+        assert_eq!(l[1], 1.0);
+        assert!(l[2].abs() <= 1e145, "{l:?}");
+        let m = [[4.0, 1.0, -2.0], [1.0, 2.0, 0.5], [-2.0, 0.5, 3.0]];
+        let (l1, v1) = symmetric_eigen3(m);
+        for k in [-1000, -600, -540, 520, 600, 1000] {
+            let mk = m.map(|row| row.map(|x| mul_pow2(x, k)));
+            let (lk, vk) = symmetric_eigen3(mk);
+            assert_eq!(lk, l1.map(|x| mul_pow2(x, k)), "2^{k}");
+            assert_eq!(vk, v1, "2^{k}");
+        }
+        // Subnormal entries: the largest is 2^-1070, still diagonalized.
+        let tiny = f64::from_bits(16);
+        let (lt, _) = symmetric_eigen3([[tiny, tiny, 0.0], [tiny, tiny, 0.0], [0.0, 0.0, 0.0]]);
+        assert_eq!(lt, [2.0 * tiny, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn exponent_and_mul_pow2() {
+        assert_eq!(exponent(1.0), 0);
+        assert_eq!(exponent(1.5), 0);
+        assert_eq!(exponent(f64::MAX), 1023);
+        assert_eq!(exponent(f64::MIN_POSITIVE), -1022);
+        assert_eq!(exponent(f64::from_bits(1)), -1074);
+        assert_eq!(mul_pow2(f64::from_bits(1), 1074), 1.0);
+        assert_eq!(mul_pow2(1.0, -1074), f64::from_bits(1));
+        assert_eq!(mul_pow2(1.5, 1023), 1.5 * 2f64.powi(1023));
     }
 
     #[test]

@@ -43,6 +43,36 @@ fn exact_plane_without_noise() {
     }
 }
 
+// Covariance entries above ~1e154 or below ~1e-162 used to stop the eigen-solver before its
+// first rotation, so the "normal" was a coordinate axis.
+#[test]
+fn tilted_plane_at_extreme_scales() {
+    let normal = unit([-0.5, -0.25, 1.0]);
+    let unit_pts = tilted_patch(3, 300, [0.0; 3], normal, [1.0, 1.0], 0.0);
+    let unit_plane = SupportingPlane::from_points(&unit_pts).unwrap();
+    for k in [-340, 266, 500] {
+        // 2^-340 ≈ 1e-102, 2^266 ≈ 1e80, 2^500 ≈ 3e150: exact scalings of the unit patch.
+        let f = 2f64.powi(k);
+        let pts: Vec<[f64; 3]> = unit_pts.iter().map(|p| p.map(|x| x * f)).collect();
+        let p = SupportingPlane::from_points(&pts).unwrap();
+        assert!(
+            dot(p.normal(), normal).abs() > 1.0 - 1e-14,
+            "2^{k}: {:?}",
+            p.normal()
+        );
+        assert_eq!(p.normal(), unit_plane.normal(), "2^{k}");
+    }
+    // Coordinates near 1e-160 give subnormal covariance entries (a few digits only), yet
+    // still a plane close to the right one.
+    let pts: Vec<[f64; 3]> = unit_pts.iter().map(|p| p.map(|x| x * 1e-160)).collect();
+    let p = SupportingPlane::from_points(&pts).unwrap();
+    assert!(
+        dot(p.normal(), normal).abs() > 1.0 - 1e-3,
+        "{:?}",
+        p.normal()
+    );
+}
+
 #[test]
 fn pca_matches_numpy_eigh() {
     let text = std::fs::read_to_string(concat!(

@@ -61,7 +61,8 @@ impl Tps {
 
     /// Smoothing λ ≥ 0, added to the diagonal of the kernel matrix: scipy's
     /// `RBFInterpolator(smoothing=λ)`. λ = 0 interpolates; λ > 0 trades fidelity at the
-    /// centers for less bending (and then coincident centers are allowed). Default 0.
+    /// centers for less bending (and then coincident centers are allowed). Any finite λ is
+    /// accepted; as λ → ∞ the spline tends to the least-squares quadratic. Default 0.
     pub fn smoothing(mut self, smoothing: f64) -> Self {
         self.smoothing = smoothing;
         self
@@ -130,13 +131,23 @@ impl Tps {
         // A large λ would make the kernel block dwarf P and the condition estimate
         // meaningless: solve [[(K + λI)/μ, P], [Pᵀ, 0]] [u; a] = [d; 0], w = u/μ, with μ a
         // power of two near max(1, λ) (so the scaling itself is exact).
+        // λ/s² overflows for a finite λ near f64::MAX and centers spanning less than 2. Past
+        // 2^1023 the kernel weights, O(1/λ̂), are below f64's range of the data anyway (the
+        // fit is the least-squares quadratic), so the largest power of two stands in for it
+        // and keeps μ finite; every λ̂ that was finite keeps its bits.
+        let lambda_hat = if lambda_hat.is_finite() {
+            lambda_hat
+        } else {
+            f64::from_bits(2046 << 52) // 2^1023
+        };
         let mu = pow2_at_least(lambda_hat.max(1.0));
-        let system = System::assemble(&hat, values, lambda_hat, 1.0 / mu);
+        let (diagonal, inv_mu) = (lambda_hat * (1.0 / mu), 1.0 / mu);
+        let system = System::assemble(&hat, values, diagonal, inv_mu);
         let solved = system.solve()?;
 
         let mut hwx = Vec::with_capacity(n);
         let mut hwy = Vec::with_capacity(n);
-        let half_over_mu = 0.5 / mu;
+        let half_over_mu = 0.5 * inv_mu;
         for i in 0..n {
             hwx.push(half_over_mu * solved.x[(i, 0)]);
             hwy.push(half_over_mu * solved.x[(i, 1)]);
@@ -538,8 +549,9 @@ struct Solved {
 }
 
 impl System {
-    /// The kernel block (and λ) is multiplied by `kernel_factor`, a power of two.
-    fn assemble(hat: &[[f64; 2]], values: &[[f64; 2]], lambda: f64, kernel_factor: f64) -> Self {
+    /// The system with kernel block `kernel_factor · K + diagonal · I` (`kernel_factor` a
+    /// power of two, `diagonal` = λ̂ · `kernel_factor`).
+    fn assemble(hat: &[[f64; 2]], values: &[[f64; 2]], diagonal: f64, kernel_factor: f64) -> Self {
         let n = hat.len();
         let dim = n + POLY_TERMS;
         let cx: Vec<f64> = hat.iter().map(|p| p[0]).collect();
@@ -547,7 +559,7 @@ impl System {
         let mut a = Mat::<f64>::zeros(dim, dim);
         fill_kernel(&cx, &cy, kernel_factor, &mut a);
         for j in 0..n {
-            a[(j, j)] = lambda * kernel_factor;
+            a[(j, j)] = diagonal;
         }
         for (i, &p) in hat.iter().enumerate() {
             for (k, m) in monomials(p).into_iter().enumerate() {

@@ -170,3 +170,28 @@ proptest! {
         prop_assert!(MAX_EVAL_DISTANCE >= 1e100);
     }
 }
+
+// λ/s² used to overflow to ∞ for a finite λ near f64::MAX and centers spanning less than 2,
+// and the fit failed as Singular { rcond: 0 }; in the limit the spline is the least-squares
+// quadratic, as it already is (to rounding) for a λ just below the overflow.
+#[test]
+fn huge_finite_smoothing_fits_the_least_squares_quadratic() {
+    let c: Vec<[f64; 2]> = uniform(16, 5, [0.0, 0.0], 0.2);
+    let v = values(16);
+    let reference = Tps::new().smoothing(1e306).fit(&c, &v).unwrap();
+    let probe = uniform(50, 6, [0.0, 0.0], 0.3);
+    let want = reference.evaluate(&probe).unwrap();
+    for lambda in [1e308, f64::MAX, 1e307] {
+        let y = Tps::new().smoothing(lambda).fit(&c, &v).unwrap();
+        assert_eq!(y.smoothing(), lambda);
+        assert!(y.weights().iter().flatten().all(|w| w.abs() < 1e-300));
+        for (got, want) in y.evaluate(&probe).unwrap().iter().zip(&want) {
+            for d in 0..2 {
+                assert!(
+                    (got[d] - want[d]).abs() < 1e-12,
+                    "{lambda}: {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
+}

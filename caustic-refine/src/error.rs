@@ -74,8 +74,11 @@ pub enum RefineError {
         /// The supported maximum.
         max: usize,
     },
-    /// The inverse-CDF grid needs at least one cell along each axis.
-    #[error("the inverse-CDF grid is {nx} × {ny}: both sizes must be at least 1")]
+    /// The inverse-CDF grid needs 1 ..= [`crate::MAX_GRID`] cells along each axis.
+    #[error(
+        "the inverse-CDF grid is {nx} × {ny}: both sizes must be between 1 and {max}",
+        max = crate::MAX_GRID
+    )]
     GridSize {
         /// Cells along x.
         nx: usize,

@@ -51,6 +51,10 @@ pub struct InverseCdf {
 /// Default grid size along each axis (the paper's 2k × 2k).
 pub const DEFAULT_GRID: usize = 2048;
 
+/// Largest grid size along each axis: cells are indexed with `u32` (to keep the per-point
+/// table small), so a larger side would wrap cell indices and silently give wrong results.
+pub const MAX_GRID: usize = u32::MAX as usize;
+
 impl Default for InverseCdf {
     fn default() -> Self {
         Self::new()
@@ -66,7 +70,8 @@ impl InverseCdf {
         }
     }
 
-    /// Grid cells along x and y (both ≥ 1; checked when refining). Default 2048 × 2048.
+    /// Grid cells along x and y (both in 1 ..= [`MAX_GRID`]; checked when refining).
+    /// Default 2048 × 2048.
     pub fn grid(mut self, nx: usize, ny: usize) -> Self {
         self.nx = nx;
         self.ny = ny;
@@ -74,7 +79,8 @@ impl InverseCdf {
     }
 
     fn check(&self) -> Result<(), RefineError> {
-        if self.nx == 0 || self.ny == 0 {
+        let ok = |n: usize| (1..=MAX_GRID).contains(&n);
+        if !ok(self.nx) || !ok(self.ny) {
             return Err(RefineError::GridSize {
                 nx: self.nx,
                 ny: self.ny,
@@ -166,6 +172,7 @@ impl Grid {
         }
         let t = (v - self.lo[d]) / self.extent[d] * self.n[d] as f64;
         let c = (t.floor().max(0.0) as usize).min(self.n[d] - 1);
+        // c < n ≤ MAX_GRID (checked in `InverseCdf::check`), so the cast is lossless.
         (c as u32, (t - c as f64).clamp(0.0, 1.0))
     }
 

@@ -61,7 +61,7 @@ mod tree;
 pub use bidirectional::Bidirectional;
 pub use error::{MAX_COORDINATE, RefineError, Side};
 pub use fcp::{FcpStats, farthest_closest_brute_force};
-pub use inverse_cdf::{DEFAULT_GRID, InverseCdf};
+pub use inverse_cdf::{DEFAULT_GRID, InverseCdf, MAX_GRID};
 pub use kdtree::{KdTree, MAX_NEIGHBOURS, neighbour_lists};
 pub use random::RandomPermutation;
 

@@ -3,8 +3,8 @@
 mod common;
 
 use caustic_refine::{
-    Bidirectional, FarthestClosest, InverseCdf, Matching, RandomPermutation, RefineError, Refiner,
-    Side, by_name,
+    Bidirectional, FarthestClosest, InverseCdf, MAX_GRID, Matching, RandomPermutation, RefineError,
+    Refiner, Side, by_name,
 };
 use common::*;
 
@@ -237,6 +237,44 @@ fn grid_size_zero_is_rejected() {
         );
         assert_eq!(r.xi(&p, &p).unwrap_err(), RefineError::GridSize { nx, ny });
     }
+}
+
+// Cells are indexed with u32: a larger side used to wrap cell indices and give points off by
+// up to the whole box instead of an error.
+#[cfg(target_pointer_width = "64")]
+#[test]
+fn grid_size_above_max_is_rejected() {
+    let (a, b) = (uniform(200, 1), uniform(200, 2));
+    for (nx, ny) in [
+        (MAX_GRID + 1, 5),
+        (5, MAX_GRID + 1),
+        ((1 << 32) + 5, (1 << 32) + 5),
+    ] {
+        let r = InverseCdf::new().grid(nx, ny);
+        assert_eq!(
+            r.resample(&a, &b).unwrap_err(),
+            RefineError::GridSize { nx, ny }
+        );
+        assert_eq!(
+            r.refine(&a, &b).unwrap_err(),
+            RefineError::GridSize { nx, ny }
+        );
+    }
+    // The largest accepted side still gives the fine-grid answer.
+    let max = InverseCdf::new()
+        .grid(MAX_GRID, MAX_GRID)
+        .resample(&a, &b)
+        .unwrap();
+    let fine = InverseCdf::new()
+        .grid(1 << 20, 1 << 20)
+        .resample(&a, &b)
+        .unwrap();
+    let diff = max
+        .iter()
+        .zip(&fine)
+        .map(|(p, q)| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()))
+        .fold(0.0f64, f64::max);
+    assert!(diff < 1e-5, "{diff}");
 }
 
 #[test]

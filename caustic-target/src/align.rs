@@ -87,23 +87,51 @@ impl Affine2 {
         m[0][0] * m[1][1] - m[0][1] * m[1][0]
     }
 
-    /// The inverse map, or `None` when M is singular or an entry is not finite.
+    /// The inverse map, or `None` when M is singular, an entry is not finite, or the
+    /// inverse overflows f64. det M itself may over- or underflow: M is then inverted scaled
+    /// by a power of two.
     pub fn inverse(&self) -> Option<Affine2> {
-        let det = self.determinant();
-        if det == 0.0 || !det.is_finite() || !self.is_finite() {
+        if !self.is_finite() {
             return None;
         }
-        let m = &self.matrix;
-        let inv = [
-            [m[1][1] / det, -m[0][1] / det],
-            [-m[1][0] / det, m[0][0] / det],
-        ];
+        let det = self.determinant();
+        let inv = if det.is_normal() {
+            let m = &self.matrix;
+            [
+                [m[1][1] / det, -m[0][1] / det],
+                [-m[1][0] / det, m[0][0] / det],
+            ]
+        } else {
+            // det over- or underflowed (entries beyond ~1e154 or below ~1e-154, e.g. the
+            // scale match of sets 1e200 apart), or M is singular: invert 2^-e M, whose
+            // largest entry is in [1, 2), and scale back (exact powers of two).
+            let max = self
+                .matrix
+                .iter()
+                .flatten()
+                .fold(0.0f64, |a, v| a.max(v.abs()));
+            if max == 0.0 {
+                return None;
+            }
+            let e = exponent(max);
+            let m = self.matrix.map(|row| row.map(|v| mul_pow2(v, -e)));
+            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            if det == 0.0 {
+                return None;
+            }
+            [
+                [m[1][1] / det, -m[0][1] / det],
+                [-m[1][0] / det, m[0][0] / det],
+            ]
+            .map(|row| row.map(|v| mul_pow2(v, -e)))
+        };
         let t = self.translation;
         let it = [
             -(inv[0][0] * t[0] + inv[0][1] * t[1]),
             -(inv[1][0] * t[0] + inv[1][1] * t[1]),
         ];
-        Some(Affine2::new(inv, it))
+        let inverse = Affine2::new(inv, it);
+        inverse.is_finite().then_some(inverse)
     }
 
     fn is_finite(&self) -> bool {
@@ -124,8 +152,27 @@ pub struct Spread {
 
 impl Spread {
     /// Mean and σ of a non-empty, finite point set (two-pass, f64).
+    ///
+    /// Correct at every finite scale: sets whose largest coordinate magnitude lies outside
+    /// [2⁻⁴⁰⁰, 2⁴⁰⁰] are computed with exact power-of-two scalings of the coordinates and
+    /// of the deviations. Errors: no points, a non-finite coordinate, or
+    /// [`TargetError::SpreadOverflow`] when σ itself exceeds `f64::MAX` (coordinates within a
+    /// factor ~√2 of it).
     pub fn of(points: &[[f64; 2]], side: Side) -> Result<Spread, TargetError> {
         check_points(points, side)?;
+        let max = points
+            .iter()
+            .fold(0.0f64, |acc, p| acc.max(p[0].abs()).max(p[1].abs()));
+        // Inside this range neither the coordinate sums nor the squared deviations can over-
+        // or underflow (for any slice length); outside it `dx * dx` overflowed (σ = 0 or ∞)
+        // and the sum made the mean ∞.
+        if max != 0.0 && !(SAFE_LO..=SAFE_HI).contains(&max) {
+            let (mean, sigma) = spread_scaled(points);
+            if !sigma.is_finite() {
+                return Err(TargetError::SpreadOverflow(side));
+            }
+            return Ok(Spread { mean, sigma });
+        }
         let m = points.len() as f64;
         let mut mean = [0.0; 2];
         for p in points {
@@ -148,6 +195,88 @@ impl Spread {
             sigma: lambda_max.max(0.0).sqrt(),
         })
     }
+}
+
+/// [`Spread::of`] for extreme scales: (mean, σ), σ = ∞ when it exceeds `f64::MAX`.
+///
+/// Each axis is scaled by 2^k_d so its largest magnitude is in [1, 2) (exact), which keeps the
+/// sum and the deviations finite and the small axis's bits; the deviations of both axes are
+/// then brought to one common power-of-two scale (the covariance mixes the axes) whose
+/// largest is in [1, 2), so their squares neither overflow nor underflow.
+fn spread_scaled(points: &[[f64; 2]]) -> ([f64; 2], f64) {
+    let m = points.len() as f64;
+    let axis_max = |d: usize| points.iter().fold(0.0f64, |acc, p| acc.max(p[d].abs()));
+    let scale_exp = |v: f64| if v > 0.0 { -exponent(v) } else { 0 };
+    let k = [scale_exp(axis_max(0)), scale_exp(axis_max(1))];
+    let f = |p: &[f64; 2], d: usize| mul_pow2(p[d], k[d]);
+    let mut mean_s = [0.0; 2];
+    for p in points {
+        mean_s[0] += f(p, 0);
+        mean_s[1] += f(p, 1);
+    }
+    // The true mean lies within [-2, 2] here; keep rounding from taking it past ±f64::MAX
+    // when scaled back.
+    let limit = |d: usize| mul_pow2(f64::MAX, k[d]).min(2.0);
+    let mean_s = [0, 1].map(|d| (mean_s[d] / m).clamp(-limit(d), limit(d)));
+    let mean = [0, 1].map(|d| mul_pow2(mean_s[d], -k[d]));
+    // The deviation on axis d in units of 2^-k_d is f(p, d) - mean_s[d], at most 4.
+    let dev_max = |d: usize| {
+        points
+            .iter()
+            .fold(0.0f64, |acc, p| acc.max((f(p, d) - mean_s[d]).abs()))
+    };
+    let j = [0, 1]
+        .iter()
+        .filter_map(|&d| {
+            let v = dev_max(d);
+            (v > 0.0).then(|| exponent(v) - k[d])
+        })
+        .max();
+    let Some(j) = j else {
+        return (mean, 0.0);
+    };
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let dx = mul_pow2(f(p, 0) - mean_s[0], -k[0] - j);
+        let dy = mul_pow2(f(p, 1) - mean_s[1], -k[1] - j);
+        sxx += dx * dx;
+        sxy += dx * dy;
+        syy += dy * dy;
+    }
+    let (a, b, c) = (sxx / m, sxy / m, syy / m);
+    let lambda_max = (a + c) / 2.0 + ((a - c) / 2.0).hypot(b);
+    (mean, mul_pow2(lambda_max.max(0.0).sqrt(), j))
+}
+
+/// 2⁻⁴⁰⁰ and 2⁴⁰⁰: the coordinate magnitudes [`Spread::of`] computes unscaled.
+const SAFE_LO: f64 = f64::from_bits((1023 - 400) << 52);
+const SAFE_HI: f64 = f64::from_bits((1023 + 400) << 52);
+
+/// ⌊log₂ x⌋ for finite x > 0 (subnormals included). (caustic-project and caustic-target
+/// each keep this and [`mul_pow2`]: the two crates share no dependency, DESIGN.md §1.)
+fn exponent(x: f64) -> i32 {
+    let biased = ((x.to_bits() >> 52) & 0x7ff) as i32;
+    if biased == 0 {
+        // Subnormal: normalize first (2^64 is exact).
+        exponent(x * f64::from_bits((1023 + 64) << 52)) - 64
+    } else {
+        biased - 1023
+    }
+}
+
+/// x · 2ⁿ, in steps whose factors are representable (2ⁿ alone is not for |n| > 1022);
+/// exact unless the result over- or underflows, and the identity for n = 0.
+fn mul_pow2(mut x: f64, mut n: i32) -> f64 {
+    let pow2 = |k: i32| f64::from_bits(((k + 1023) as u64) << 52);
+    while n > 1000 {
+        x *= pow2(1000);
+        n -= 1000;
+    }
+    while n < -1000 {
+        x *= pow2(-1000);
+        n += 1000;
+    }
+    x * pow2(n)
 }
 
 fn check_points(points: &[[f64; 2]], side: Side) -> Result<(), TargetError> {
@@ -285,11 +414,29 @@ impl Align {
                 hi[d] = hi[d].max(p[d]);
             }
         }
-        let half = ((hi[0] - lo[0]).max(hi[1] - lo[1])) / 2.0;
+        // A box wider than f64::MAX (coordinates near ±1e308) is halved before subtracting;
+        // only then, so that ordinary boxes keep their bits.
+        let half_side = |d: usize| {
+            let w = hi[d] - lo[d];
+            if w.is_finite() {
+                w / 2.0
+            } else {
+                hi[d] / 2.0 - lo[d] / 2.0
+            }
+        };
+        let mid = |d: usize| {
+            let s = lo[d] + hi[d];
+            if s.is_finite() {
+                s / 2.0
+            } else {
+                lo[d] / 2.0 + hi[d] / 2.0
+            }
+        };
+        let half = half_side(0).max(half_side(1));
         if half <= 0.0 || !half.is_finite() {
             return Err(TargetError::DegenerateSpread(Side::Source));
         }
-        let center = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
+        let center = [mid(0), mid(1)];
         let n = Affine2::translate([-center[0], -center[1]]).then(&Affine2::scale(1.0 / half));
         let clamp = |p: [f64; 2]| [p[0].clamp(-1.0, 1.0), p[1].clamp(-1.0, 1.0)];
         Ok(Alignment {

@@ -83,6 +83,16 @@ pub enum TargetError {
         /// The most pixels allowed ([`crate::MAX_PIXELS`]).
         max: usize,
     },
+    /// An image constructor was asked for more pixels than [`crate::MAX_PIXELS`].
+    #[error("a {width}×{height} image has more than the {max} pixels supported")]
+    TooManyPixels {
+        /// Width in pixels.
+        width: usize,
+        /// Height in pixels.
+        height: usize,
+        /// The most pixels allowed ([`crate::MAX_PIXELS`]).
+        max: usize,
+    },
     /// The image has no pixels.
     #[error("{}the image is {width}×{height}: it has no pixels", at(.path))]
     EmptyImage {
@@ -260,6 +270,9 @@ pub enum TargetError {
     /// All points of a set coincide, so its spread σ is zero and no scale matches it.
     #[error("all {0} points coincide: its spread σ is zero, so no scale can match 3σ intervals")]
     DegenerateSpread(Side),
+    /// A finite point set whose spread σ is larger than `f64::MAX` (coordinates near ±1e308).
+    #[error("the {0} points' spread σ exceeds the largest f64: rescale the points")]
+    SpreadOverflow(Side),
     /// A user affine transform that is singular or not finite.
     #[error("the affine transform {0} is singular or not finite")]
     BadAffine(String),

@@ -19,7 +19,8 @@
 //! Sampling is deterministic for a seed, on any number of rayon threads.
 //!
 //! Memory is bounded up front: an image file may declare at most [`MAX_PIXELS`] pixels
-//! (checked from its header, for PNG, JPEG and EXR alike, before any pixel is decoded), and
+//! (checked from its header, for PNG, JPEG and EXR alike, before any pixel is decoded; and
+//! by [`LumaImage::from_fn`] before it allocates), and
 //! one [`Sampler`] draws at most [`MAX_SAMPLES`] samples.
 //!
 //! ```

@@ -12,7 +12,8 @@ use crate::TargetError;
 /// 23 170². [`LumaImage::load`] and [`LumaImage::decode`] read the declared size from the
 /// header of every format (PNG, JPEG, OpenEXR) and return [`TargetError::TooLarge`] above it,
 /// before any pixel is allocated, so a header that claims more than the file holds cannot
-/// exhaust memory. A loaded image holds 8 bytes per pixel (f64) and its
+/// exhaust memory. [`LumaImage::from_fn`] applies the same limit before it allocates
+/// ([`TargetError::TooManyPixels`]). A loaded image holds 8 bytes per pixel (f64) and its
 /// [`crate::Distribution2D`] about as much again, so the largest image needs roughly 9 GB;
 /// a 20000 × 20000 image (4·10⁸ pixels) is within the limit.
 pub const MAX_PIXELS: usize = 1 << 29;
@@ -132,6 +133,9 @@ impl LumaImage {
     }
 
     /// An image whose pixel (x, y) is `f(x, y)` (x to the right, y down).
+    ///
+    /// Errors: a zero side; more than [`MAX_PIXELS`] pixels ([`TargetError::TooManyPixels`],
+    /// before anything is allocated); the value checks of [`LumaImage::new`].
     pub fn from_fn(
         width: usize,
         height: usize,
@@ -144,7 +148,16 @@ impl LumaImage {
                 height,
             });
         }
-        let mut data = Vec::with_capacity(width.saturating_mul(height));
+        // Checked before allocating: an overflowing or huge capacity would abort or panic.
+        let n = width
+            .checked_mul(height)
+            .filter(|&n| n <= MAX_PIXELS)
+            .ok_or(TargetError::TooManyPixels {
+                width,
+                height,
+                max: MAX_PIXELS,
+            })?;
+        let mut data = Vec::with_capacity(n);
         for y in 0..height {
             for x in 0..width {
                 data.push(f(x, y));
@@ -303,9 +316,33 @@ impl LumaImage {
     }
 
     /// Writes a single-channel (`Y`) 32-bit float OpenEXR file of the linear values.
+    ///
+    /// Values are rounded to f32; those below its smallest subnormal (~1.4e-45) become 0.
+    /// A value above f32's range (~3.4e38), or an image whose every value would become 0, is
+    /// a [`TargetError::Write`] before the file is created, since [`LumaImage::load`] could
+    /// not read it back; rescale such an image first.
     pub fn save_exr(&self, path: impl AsRef<Path>) -> Result<(), TargetError> {
         use exr::prelude::*;
         let path = path.as_ref();
+        let write_err = |message: String| TargetError::Write {
+            path: path.to_path_buf(),
+            message,
+        };
+        if let Some(i) = self.data.iter().position(|&v| !(v as f32).is_finite()) {
+            return Err(write_err(format!(
+                "pixel ({}, {}) is {:?}, above the 32-bit float range of OpenEXR (~3.4e38)",
+                i % self.width,
+                i / self.width,
+                self.data[i]
+            )));
+        }
+        if self.data.iter().all(|&v| v as f32 == 0.0) {
+            return Err(write_err(format!(
+                "every pixel is below the 32-bit float range of OpenEXR (the largest is {:?}): \
+                 the file would be all black",
+                self.max()
+            )));
+        }
         let (w, data) = (self.width, &self.data);
         let channels = SpecificChannels::build()
             .with_channel("Y")
@@ -313,10 +350,7 @@ impl LumaImage {
         Image::from_channels((self.width, self.height), channels)
             .write()
             .to_file(path)
-            .map_err(|e| TargetError::Write {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })
+            .map_err(|e| write_err(e.to_string()))
     }
 }
 

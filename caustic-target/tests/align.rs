@@ -112,6 +112,85 @@ fn spread_is_the_principal_standard_deviation() {
     assert!((t.sigma - 2f64.sqrt()).abs() < 1e-14);
 }
 
+// Squared deviations used to overflow (σ = 0 or NaN → 0) above ~1e154 and underflow below
+// ~1e-162, and the coordinate sum made the mean ∞ near 1e308.
+#[test]
+fn spread_is_right_at_every_finite_scale() {
+    let unit = cloud(500, [3.0, -1.0], 2.0, 0.5, 0.3, 7);
+    let s1 = Spread::of(&unit, Side::Source).unwrap();
+    for k in [-1060, -1000, -700, -401, 401, 600, 900, 1018] {
+        let f = |v: f64| v * 2f64.powi(k / 2) * 2f64.powi(k - k / 2);
+        let pts: Vec<[f64; 2]> = unit.iter().map(|p| [f(p[0]), f(p[1])]).collect();
+        let s = Spread::of(&pts, Side::Source).unwrap();
+        // below ~2^-1022 the points themselves are subnormal and lose bits
+        let tol = if k < -1000 { 1e-3 } else { 1e-14 };
+        assert!((s.sigma / f(s1.sigma) - 1.0).abs() < tol, "2^{k}: {s:?}");
+        for d in 0..2 {
+            assert!(
+                (s.mean[d] / f(s1.mean[d]) - 1.0).abs() < tol,
+                "2^{k}: {s:?}"
+            );
+        }
+    }
+    // A mean near f64::MAX and a spread along the small axis only.
+    let s = Spread::of(&[[1e308, 0.0], [1e308, 1.0]], Side::Source).unwrap();
+    assert_eq!(
+        s,
+        Spread {
+            mean: [1e308, 0.5],
+            sigma: 0.5
+        }
+    );
+    let s = Spread::of(
+        &[[f64::MAX, -f64::MAX], [-f64::MAX, -f64::MAX]],
+        Side::Target,
+    );
+    assert_eq!(
+        s.unwrap(),
+        Spread {
+            mean: [0.0, -f64::MAX],
+            sigma: f64::MAX
+        }
+    );
+    // σ itself beyond f64::MAX is an error, not ∞.
+    assert_eq!(
+        Spread::of(
+            &[[f64::MAX, f64::MAX], [-f64::MAX, -f64::MAX]],
+            Side::Target
+        ),
+        Err(TargetError::SpreadOverflow(Side::Target))
+    );
+    // det M over- or underflowing used to count as singular.
+    for f in [1e200, 1e-200, 1e300] {
+        let inv = Affine2::new([[f, 2.0 * f], [0.5 * f, -f]], [f, 0.0])
+            .inverse()
+            .unwrap();
+        let want = [[0.5 / f, 1.0 / f], [0.25 / f, -0.5 / f]];
+        for (r, w) in inv.matrix.iter().flatten().zip(want.iter().flatten()) {
+            assert!((r / w - 1.0).abs() < 1e-15, "{f}: {inv:?}");
+        }
+    }
+    assert_eq!(Affine2::scale(1e-310).inverse(), None); // 1e310 overflows
+    assert_eq!(
+        Affine2::new([[1e200, 1e200], [1e200, 1e200]], [0.0; 2]).inverse(),
+        None
+    );
+    // Alignment of a well-spread 1e200-scale source used to be DegenerateSpread.
+    let big: Vec<[f64; 2]> = unit.iter().map(|p| [p[0] * 1e200, p[1] * 1e200]).collect();
+    let b = cloud(300, [0.0, 0.0], 1.0, 1.0, 0.0, 8);
+    let al = Align::new().align(&big, &b).unwrap();
+    assert!(in_unit_box(&al.source) && in_unit_box(&al.target));
+    let (sa, sb) = (
+        Spread::of(&al.source, Side::Source).unwrap(),
+        Spread::of(&al.target, Side::Target).unwrap(),
+    );
+    assert!((sa.sigma / sb.sigma - 1.0).abs() < 1e-12, "{sa:?} {sb:?}");
+    // A box wider than f64::MAX still maps into [−1, 1]².
+    let wide = [[-1e308, 0.0], [1e308, 0.0], [0.0, 1e308], [0.0, -1e308]];
+    let al = Align::new().align(&wide, &wide).unwrap();
+    assert!(in_unit_box(&al.source) && (al.source[1][0] - 1.0).abs() < 1e-15);
+}
+
 #[test]
 fn the_target_is_rotated_by_the_user_angle() {
     let a = cloud(4000, [1.0, 2.0], 1.0, 1.0, 0.0, 3);

@@ -465,6 +465,59 @@ fn constructor_rejects_every_bad_buffer() {
     assert!(LumaImage::new(2, 1, vec![-0.0, 1.0]).is_ok());
 }
 
+// `from_fn` used to allocate width × height values unchecked: a "capacity overflow" panic
+// (or an abort) instead of an error.
+#[test]
+fn from_fn_rejects_more_than_max_pixels_before_allocating() {
+    for (w, h) in [
+        (1 << 61, 1),
+        (usize::MAX, usize::MAX),
+        (MAX_PIXELS + 1, 1),
+        (1 << 15, 1 << 15),
+    ] {
+        let mut calls = 0;
+        let r = LumaImage::from_fn(w, h, |_, _| {
+            calls += 1;
+            1.0
+        });
+        assert_eq!(
+            r,
+            Err(TargetError::TooManyPixels {
+                width: w,
+                height: h,
+                max: MAX_PIXELS
+            })
+        );
+        assert_eq!(calls, 0);
+    }
+}
+
+// Values outside f32 used to be written as ∞ or 0, giving a file that `load` refuses.
+#[test]
+fn exr_output_refuses_values_outside_f32_without_writing() {
+    let dir = temp_dir("exrrange");
+    for (name, data) in [
+        ("big", vec![1e300, 1.0]),
+        ("tiny", vec![1e-50, 2e-50]),
+        ("edge", vec![f64::from(f32::MAX) * 1.0000001, 0.0]),
+    ] {
+        let img = LumaImage::new(2, 1, data).unwrap();
+        let path = dir.join(format!("{name}.exr"));
+        let err = img.save_exr(&path).unwrap_err();
+        assert!(matches!(err, TargetError::Write { .. }), "{name}: {err}");
+        assert!(!path.exists(), "{name}: a file was written");
+    }
+    // The extremes that do fit read back (a value below f32's range alone becomes 0).
+    let img = LumaImage::new(3, 1, vec![f64::from(f32::MAX), 1e-40, 1e-50]).unwrap();
+    let path = dir.join("fits.exr");
+    img.save_exr(&path).unwrap();
+    let back = LumaImage::load(&path, &LoadOptions::new()).unwrap();
+    assert_eq!(
+        back.data(),
+        [f64::from(f32::MAX), f64::from(1e-40f32), 0.0].as_slice()
+    );
+}
+
 #[test]
 fn write_to_a_missing_folder_is_write_error() {
     let img = LumaImage::new(1, 1, vec![1.0]).unwrap();
