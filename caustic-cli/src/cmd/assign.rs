@@ -72,7 +72,7 @@ pub struct AssignArgs {
     #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]
     pub reg: f64,
     /// Output: int64 permutation (greedy, paper-greedy, lap) or float64 (k, 3) plan (emd,
-    /// sinkhorn) as .npy.
+    /// sinkhorn) as .npy, or as CSV text when named .csv or .txt.
     #[arg(long, value_name = "P")]
     pub out: Option<PathBuf>,
     /// Print one JSON object with the result on stdout.
@@ -89,7 +89,8 @@ pub struct EnergyArgs {
     /// Target points B.
     #[arg(long, value_name = "B")]
     pub target: PathBuf,
-    /// Permutation: .npy integer (m,) or .csv one index a line; perm[i] = target of source i.
+    /// Permutation: .npy (m,) of integers (or whole floats) or .csv one index a line;
+    /// perm[i] = target of source i.
     #[arg(long, value_name = "P")]
     pub perm: PathBuf,
     /// β in [0, 1].

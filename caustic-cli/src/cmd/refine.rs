@@ -44,7 +44,7 @@ pub struct RefineArgs {
     #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = crate::cmd::blend::whole::<u64>)]
     pub seed: u64,
     /// Output: int64 (m,) .npy with H[i] = index in B of h(I[i]); for `bidirectional` a
-    /// float64 (k, 3) plan of rows (i, j, weight).
+    /// float64 (k, 3) plan of rows (i, j, weight); CSV text when named .csv or .txt.
     #[arg(long, value_name = "H")]
     pub out: PathBuf,
     /// Print one JSON object with the result on stdout.

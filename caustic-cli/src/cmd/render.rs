@@ -45,7 +45,7 @@ pub struct RenderArgs {
     /// SPPM iterations per frame (default: the scene's).
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub iterations: Option<usize>,
-    /// Photons emitted per iteration, at least 1 (default: the scene's).
+    /// Photons emitted per iteration, 1 to 2^25 (default: the scene's).
     #[arg(long, allow_hyphen_values = true, value_parser = whole::<usize>)]
     pub photons: Option<usize>,
     /// Image size WxH, each side at most 16384 (default: the scene's).
@@ -76,7 +76,8 @@ pub struct RenderArgs {
     /// Exposure of the PNG/GIF frames, in stops, in [-64, 64].
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = real)]
     pub exposure: f64,
-    /// Output directory: frame_000.exr (linear), frame_000.png, animation.gif.
+    /// Output directory: frame_000.exr (linear), frame_000.png, and animation.gif when there
+    /// are 2 frames or more.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Print per-frame statistics as one JSON object on stdout.

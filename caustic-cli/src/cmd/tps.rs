@@ -23,7 +23,7 @@ pub struct TpsArgs {
     /// Points at which to evaluate y: .npy (k, 2) or .csv x,y (a weight column is ignored).
     #[arg(long, value_name = "X")]
     pub eval: PathBuf,
-    /// Output: float64 (k, 2) .npy, y at every point of X.
+    /// Output: float64 (k, 2) .npy, y at every point of X (CSV text when named .csv or .txt).
     #[arg(long, value_name = "Y")]
     pub out: PathBuf,
     /// Smoothing λ ≥ 0 (0 interpolates the centers exactly).
