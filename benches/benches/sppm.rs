@@ -103,7 +103,7 @@ fn blended_iteration(c: &mut Criterion) {
             .affine(caustic_target::Affine2::scale(0.35));
         let mut editor = BlendEditor::new(targets, params);
         let mut r = Renderer::new(&scene, opts).unwrap();
-        r.begin_frame(0, 0.5);
+        r.begin_frame(0, 0.5).unwrap();
         r.iterate(&mut editor).unwrap();
         let s = r.iterate(&mut editor).unwrap();
         eprintln!(

@@ -27,7 +27,7 @@ fn main() {
     let params = BlendParams::new().beta(2e-4).affine(Affine2::scale(0.35));
     let mut editor = BlendEditor::new(targets, params);
     let mut r = Renderer::new(&scene, opts).expect("valid options");
-    r.begin_frame(0, 0.5);
+    r.begin_frame(0, 0.5).expect("a finite t");
     r.iterate(&mut editor)
         .expect("first iteration builds the blends");
     let (mut total, mut edit, mut caustic) = (Vec::new(), Vec::new(), 0);

@@ -88,6 +88,7 @@
 //! [materials.copper]
 //! type = "conductor"
 //! preset = "copper"           # copper | gold | silver | aluminium, or eta = [..] and k = [..]
+//!                             # (eta in [1e-6, 1e6], k in [0, 1e6]; metals lie below 100)
 //!
 //! [materials.mirror]
 //! type = "mirror"
@@ -229,10 +230,11 @@ pub use check::{MAX_COORDINATE, MAX_EMISSION, MIN_LENGTH};
 pub use error::{FieldError, SppmError};
 pub use light::{Beam, Camera, Light};
 pub use material::{
-    ALUMINIUM, COPPER, GOLD, Material, SILVER, fresnel_conductor, fresnel_dielectric,
+    ALUMINIUM, COPPER, GOLD, MAX_CONDUCTOR_IOR, MIN_CONDUCTOR_ETA, Material, SILVER,
+    fresnel_conductor, fresnel_dielectric,
 };
 pub use mesh::{MAX_REVOLVED_TRIANGLES, MAX_SEGMENTS, TriangleMesh};
-pub use output::{Image, ToneCurve, Tonemap, write_gif};
+pub use output::{Image, MAX_IMAGE_SIDE, ToneCurve, Tonemap, write_gif};
 pub use photon::{EditContext, EditError, NoEdit, Photon, PhotonEditor, PhotonGroup, SourceId};
 pub use render::{
     FrameStats, IterationStats, MAX_DEPTH, MAX_PHOTONS, Progress, RenderOptions, Rendered,

@@ -6,6 +6,12 @@ use crate::rng::Rng;
 use std::f64::consts::{PI, TAU};
 
 /// A collimated circular beam for a directional light (instead of lighting everything).
+///
+/// Caustic photons start where they can reach the specular objects: over the beam's disk,
+/// or, when the rectangle the specular objects' bounding box casts along the light is
+/// smaller, over that rectangle with those outside the beam discarded. So a beam much wider
+/// than the objects costs no caustic photons, while one that covers a small part of a large
+/// rectangle discards most of its samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Beam {
     /// A point on the beam's axis.
@@ -112,7 +118,8 @@ pub(crate) enum Emitter {
         flux: V3,
         spot: Option<(V3, f64, f64, f64, f64)>,
     },
-    /// Directional lights: origins over `area` ⟂ `d`, moved before the scene sphere (sc, sr).
+    /// Directional lights: origins over `area` ⟂ `d`, moved before the scene sphere (sc, sr);
+    /// with `clip` (a beam's axis point and radius) only those inside the beam.
     Parallel {
         d: V3,
         e1: V3,
@@ -120,6 +127,7 @@ pub(crate) enum Emitter {
         sc: V3,
         sr: f64,
         area: Area,
+        clip: Option<(V3, f64)>,
         flux: V3,
     },
     /// Quad lights: `radiance` already × area.
@@ -169,6 +177,7 @@ impl Emitter {
                 sc,
                 sr,
                 area,
+                clip,
                 flux,
             } => {
                 let p = match area {
@@ -179,6 +188,13 @@ impl Emitter {
                     }
                     Area::Rect { o, a, b } => *o + *a * rng.f64() + *b * rng.f64(),
                 };
+                if let Some((c, r)) = clip {
+                    // the test of `illuminate`: distance from the beam's axis
+                    let off = p - *c;
+                    if (off - *d * off.dot(*d)).length() > *r {
+                        return None;
+                    }
+                }
                 // start in front of all finite geometry (a margin relative to the scene: an
                 // absolute one lost the caustics of scenes 10⁻¹⁸ across in rounding)
                 let back = (p - *sc).dot(*d) + 2.0 * sr;
@@ -428,40 +444,56 @@ impl Light {
                 let d = v3(*direction).normalize();
                 let (e1, e2) = basis(d);
                 let (sc, sr, _) = tg.scene;
-                let area = match beam {
-                    Some(b) => Area::Disk {
-                        c: v3(b.center),
-                        r: b.radius,
-                    },
-                    None => {
-                        let bx = match aim {
-                            Some((_, _, bx)) => bx,
-                            None => tg.scene.2,
-                        };
-                        let (mut a0, mut a1, mut b0, mut b1) = (
-                            f64::INFINITY,
-                            f64::NEG_INFINITY,
-                            f64::INFINITY,
-                            f64::NEG_INFINITY,
-                        );
-                        for c in bx.corners() {
-                            let (a, b) = (c.dot(e1), c.dot(e2));
-                            a0 = a0.min(a);
-                            a1 = a1.max(a);
-                            b0 = b0.min(b);
-                            b1 = b1.max(b);
-                        }
-                        Area::Rect {
-                            o: e1 * a0 + e2 * b0 + d * bx.center().dot(d),
-                            a: e1 * (a1 - a0),
-                            b: e2 * (b1 - b0),
-                        }
+                // the rectangle ⟂ d that the box of the specular objects (or of the whole
+                // scene) projects into: every aimed photon that can hit them starts inside it
+                let shadow = || {
+                    let bx = match aim {
+                        Some((_, _, bx)) => bx,
+                        None => tg.scene.2,
+                    };
+                    let (mut a0, mut a1, mut b0, mut b1) = (
+                        f64::INFINITY,
+                        f64::NEG_INFINITY,
+                        f64::INFINITY,
+                        f64::NEG_INFINITY,
+                    );
+                    for c in bx.corners() {
+                        let (a, b) = (c.dot(e1), c.dot(e2));
+                        a0 = a0.min(a);
+                        a1 = a1.max(a);
+                        b0 = b0.min(b);
+                        b1 = b1.max(b);
+                    }
+                    Area::Rect {
+                        o: e1 * a0 + e2 * b0 + d * bx.center().dot(d),
+                        a: e1 * (a1 - a0),
+                        b: e2 * (b1 - b0),
                     }
                 };
-                let size = match area {
+                let size = |area: &Area| match *area {
                     Area::Disk { r, .. } => PI * r * r,
                     Area::Rect { a, b, .. } => a.length() * b.length(),
                 };
+                let (area, clip) = match beam {
+                    None => (shadow(), None),
+                    Some(b) => {
+                        let disk = Area::Disk {
+                            c: v3(b.center),
+                            r: b.radius,
+                        };
+                        // aimed, a beam wider than the specular objects' shadow samples the
+                        // shadow and keeps the origins inside the beam (exact: flux per
+                        // sample is irradiance × the area sampled); sampling the whole disk
+                        // left 241 of 100 000 photons for a ball under a beam of radius 10
+                        let rect = shadow();
+                        if aim.is_some() && size(&rect) < size(&disk) {
+                            (rect, Some((v3(b.center), b.radius)))
+                        } else {
+                            (disk, None)
+                        }
+                    }
+                };
+                let size = size(&area);
                 Emitter::Parallel {
                     d,
                     e1,
@@ -469,6 +501,7 @@ impl Light {
                     sc,
                     sr,
                     area,
+                    clip,
                     flux: v3(*irradiance) * size,
                 }
             }
@@ -659,6 +692,60 @@ mod tests {
         };
         let (o, _, f) = dl.emit(&mut rng, &tg, true).unwrap();
         assert!((f.x - 2.0 * 4.0).abs() < 1e-12 && o.z > 1.0);
+    }
+
+    /// Aimed, a beam wider than the specular objects' shadow samples the shadow and keeps
+    /// the origins inside the beam: the mean flux of the kept samples over all samples is
+    /// the irradiance × the area of shadow ∩ beam (the whole disk was sampled, and a beam of
+    /// radius 10 over a ball kept 241 of 100 000 photons). Unaimed (the indirect pass) it
+    /// still samples the disk, and a beam narrower than the shadow samples its disk aimed too.
+    #[test]
+    fn a_wide_beam_samples_the_shadow_of_its_targets() {
+        let tg = targets(); // box [-1, 1]³: its shadow along -z is the square [-1, 1]²
+        let (cx, r) = (0.8, 1.5);
+        let beam = |radius: f64| Light::Directional {
+            direction: [0.0, 0.0, -1.0],
+            irradiance: [2.0; 3],
+            beam: Some(Beam {
+                center: [cx, 0.0, 5.0],
+                radius,
+            }),
+        };
+        // area of the square ∩ the disk, by the midpoint rule
+        let n = 2000;
+        let h = 2.0 / n as f64;
+        let mut inside = 0usize;
+        for i in 0..n {
+            for j in 0..n {
+                let (x, y) = (-1.0 + (i as f64 + 0.5) * h, -1.0 + (j as f64 + 0.5) * h);
+                inside += usize::from((x - cx).hypot(y) <= r);
+            }
+        }
+        let want = 2.0 * inside as f64 * h * h;
+        let samples = 200_000;
+        let mut rng = Rng::stream(3, crate::rng::Purpose::Caustic, 0, 0);
+        let (mut sum, mut kept) = (0.0, 0usize);
+        for _ in 0..samples {
+            if let Some((o, d, f)) = beam(r).emit(&mut rng, &tg, true) {
+                assert!(
+                    o.x.abs() <= 1.0 + 1e-12 && o.y.abs() <= 1.0 + 1e-12,
+                    "{o:?}"
+                );
+                assert!((o.x - cx).hypot(o.y) <= r && d == -V3::Z);
+                assert_eq!(f.x, 2.0 * 4.0); // irradiance × the square's area
+                sum += f.x;
+                kept += 1;
+            }
+        }
+        let got = sum / samples as f64;
+        assert!((got - want).abs() < 0.01 * want, "{got} vs {want}");
+        assert!(kept > samples / 2, "{kept}");
+        // unaimed: the whole disk, every sample kept
+        let (o, _, f) = beam(r).emit(&mut rng, &tg, false).unwrap();
+        assert!((f.x - 2.0 * PI * r * r).abs() < 1e-12 && (o.x - cx).hypot(o.y) <= r);
+        // a narrow beam samples its disk
+        let (_, _, f) = beam(0.5).emit(&mut rng, &tg, true).unwrap();
+        assert!((f.x - 2.0 * PI * 0.25).abs() < 1e-12);
     }
 
     #[test]

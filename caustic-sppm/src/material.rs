@@ -18,9 +18,10 @@ pub enum Material {
     /// A smooth metal: complex index of refraction `eta + i·k` per RGB channel, reflectance
     /// from the exact unpolarized conductor Fresnel equations ([`fresnel_conductor`]).
     Conductor {
-        /// Real part of the IOR per channel (> 0).
+        /// Real part of the IOR per channel, in [[`MIN_CONDUCTOR_ETA`],
+        /// [`MAX_CONDUCTOR_IOR`]].
         eta: [f64; 3],
-        /// Extinction coefficient per channel (≥ 0).
+        /// Extinction coefficient per channel, in [0, [`MAX_CONDUCTOR_IOR`]].
         k: [f64; 3],
     },
     /// Smooth glass: reflection or refraction chosen stochastically with the Fresnel
@@ -33,6 +34,15 @@ pub enum Material {
         absorption: [f64; 3],
     },
 }
+
+/// Largest accepted `eta` or `k` of a [`Material::Conductor`]. Real metals have both below
+/// about 100 at visible wavelengths; far beyond 10⁶ the Fresnel terms (fourth powers of the
+/// IOR) overflow, and a conductor with `k = 10⁸⁰` rendered NaN pixels.
+pub const MAX_CONDUCTOR_IOR: f64 = 1e6;
+
+/// Smallest accepted `eta` of a [`Material::Conductor`] (the real parts of metals lie above
+/// 0.01): below it `eta²` underflows and the Fresnel term at normal incidence is 0/0.
+pub const MIN_CONDUCTOR_ETA: f64 = 1e-6;
 
 /// Copper's complex IOR at the RGB primaries (≈ 650, 550, 450 nm; pbrt's `Cu` data).
 pub const COPPER: ([f64; 3], [f64; 3]) =
@@ -107,6 +117,23 @@ impl Material {
                 if !k.iter().all(|v| v.is_finite() && *v >= 0.0) {
                     return Err(FieldError::new("k", "must be >= 0 per channel"));
                 }
+                if eta.iter().any(|v| *v < MIN_CONDUCTOR_ETA) {
+                    return Err(FieldError::new(
+                        "eta",
+                        format!("must be at least {MIN_CONDUCTOR_ETA:e} per channel"),
+                    ));
+                }
+                for (name, c) in [("eta", eta), ("k", k)] {
+                    if c.iter().any(|v| *v > MAX_CONDUCTOR_IOR) {
+                        return Err(FieldError::new(
+                            name,
+                            format!(
+                                "must be at most {MAX_CONDUCTOR_IOR:e} per channel \
+                                 (real metals lie below about 100)"
+                            ),
+                        ));
+                    }
+                }
                 Ok(())
             }
             Material::Dielectric { ior, absorption } => {
@@ -139,7 +166,9 @@ pub fn fresnel_dielectric(cos_i: f64, eta_i: f64, eta_t: f64) -> f64 {
 
 /// Exact unpolarized Fresnel reflectance of a conductor with complex IOR `eta + i·k`
 /// (relative to the outside medium) at `cos_i = cos θᵢ` (the closed form of pbrt-v3's
-/// `FrConductor`, checked in the tests against complex arithmetic).
+/// `FrConductor`, checked in the tests against complex arithmetic). Finite and in [0, 1]
+/// for `eta` and `k` in the range [`Material::validate`] accepts; far outside it (e.g.
+/// `k = 10⁸⁰`) the squares overflow and it is NaN.
 pub fn fresnel_conductor(cos_i: f64, eta: f64, k: f64) -> f64 {
     let c = cos_i.clamp(0.0, 1.0);
     let c2 = c * c;
@@ -150,6 +179,10 @@ pub fn fresnel_conductor(cos_i: f64, eta: f64, k: f64) -> f64 {
     let t1 = a2b2 + c2;
     let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
     let t2 = 2.0 * c * a;
+    if t1 + t2 <= 0.0 {
+        // eta = 1, k = 0 at grazing incidence: 0/0; the limit of every other IOR there is 1
+        return 1.0;
+    }
     let rs = (t1 - t2) / (t1 + t2);
     let t3 = c2 * a2b2 + s2 * s2;
     let t4 = t2 * s2;
@@ -298,5 +331,48 @@ mod tests {
             assert_eq!(m.validate().unwrap_err().field, f);
         }
         assert!(Material::copper().validate().is_ok() && Material::gold().is_specular());
+    }
+
+    /// A conductor's `eta` and `k` are bounded: `k = 10⁸⁰` overflowed `t0²` in the Fresnel
+    /// term and rendered NaN pixels. Inside the accepted range the term is finite and in
+    /// [0, 1] at every angle, even at the range's corners.
+    #[test]
+    fn conductor_ior_is_bounded_and_fresnel_finite_inside() {
+        let cond = |eta: f64, k: f64| Material::Conductor {
+            eta: [1.0, eta, 1.0],
+            k: [0.5, 0.5, k],
+        };
+        for (m, field, msg) in [
+            (cond(1.0, 1e80), "k", "must be at most 1e6 per channel"),
+            (cond(1e80, 0.5), "eta", "must be at most 1e6 per channel"),
+            (
+                cond(1e-300, 0.5),
+                "eta",
+                "must be at least 1e-6 per channel",
+            ),
+        ] {
+            let e = m.validate().unwrap_err();
+            assert_eq!(e.field, field);
+            assert!(e.message.starts_with(msg), "{e}");
+        }
+        assert!(
+            cond(MAX_CONDUCTOR_IOR, MAX_CONDUCTOR_IOR)
+                .validate()
+                .is_ok()
+        );
+        assert!(cond(MIN_CONDUCTOR_ETA, 0.0).validate().is_ok());
+        // an IOR matching the outside was 0/0 at grazing incidence, which the renderer
+        // reaches when the shading normal faces away from the ray
+        assert_eq!(fresnel_conductor(0.0, 1.0, 0.0), 1.0);
+        assert_eq!(fresnel_conductor(0.5, 1.0, 0.0), 0.0);
+        for eta in [MIN_CONDUCTOR_ETA, 1e-3, 1.0, 1e3, MAX_CONDUCTOR_IOR] {
+            for k in [0.0, MIN_CONDUCTOR_ETA, 1e-3, 1.0, 1e3, MAX_CONDUCTOR_IOR] {
+                for i in 0..=64 {
+                    let c = i as f64 / 64.0;
+                    let r = fresnel_conductor(c, eta, k);
+                    assert!((0.0..=1.0).contains(&r), "eta {eta} k {k} cos {c}: {r}");
+                }
+            }
+        }
     }
 }

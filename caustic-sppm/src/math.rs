@@ -55,6 +55,16 @@ impl Aabb {
     pub fn is_empty(&self) -> bool {
         !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
     }
+    /// Whether `p` lies in the box (its faces included).
+    #[inline]
+    pub fn contains(&self, p: V3) -> bool {
+        p.x >= self.min.x
+            && p.y >= self.min.y
+            && p.z >= self.min.z
+            && p.x <= self.max.x
+            && p.y <= self.max.y
+            && p.z <= self.max.z
+    }
     #[inline]
     pub fn center(&self) -> V3 {
         0.5 * (self.min + self.max)

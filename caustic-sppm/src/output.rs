@@ -8,6 +8,10 @@ use image::{Delay, Frame, RgbaImage};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// Largest width or height of an [`Image`] that [`Image::new`] makes and the writers accept:
+/// the renderer's limit ([`crate::RenderOptions::validate`]).
+pub const MAX_IMAGE_SIDE: usize = 16384;
+
 /// A linear-RGB image (radiance), rows top to bottom.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Image {
@@ -108,14 +112,55 @@ fn write_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<(), String>) -> Res
 
 impl Image {
     /// A black image.
+    ///
+    /// Panics if `width` or `height` exceeds [`MAX_IMAGE_SIDE`] (`width × height` once
+    /// wrapped around in release builds and gave an image without pixels).
     pub fn new(width: usize, height: usize) -> Image {
+        assert!(
+            width <= MAX_IMAGE_SIDE && height <= MAX_IMAGE_SIDE,
+            "Image::new({width}, {height}): a side exceeds MAX_IMAGE_SIDE ({MAX_IMAGE_SIDE})"
+        );
         Image {
             width,
             height,
             pixels: vec![[0.0; 3]; width * height],
         }
     }
-    /// The pixel at column `x`, row `y` (0 = top).
+
+    /// Why the public fields do not describe a writable image: a side of 0 or above
+    /// [`MAX_IMAGE_SIDE`], or not `width × height` pixels (the encoders panicked on those,
+    /// or wrote empty frames).
+    fn shape_error(&self) -> Option<String> {
+        let (w, h) = (self.width, self.height);
+        if w == 0 || h == 0 {
+            Some(format!("the image is {w}x{h}: nothing to write"))
+        } else if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+            Some(format!(
+                "the image is {w}x{h}: a side exceeds {MAX_IMAGE_SIDE} pixels"
+            ))
+        } else if self.pixels.len() != w * h {
+            Some(format!(
+                "the image is {w}x{h} but has {} pixels, not {}",
+                self.pixels.len(),
+                w * h
+            ))
+        } else {
+            None
+        }
+    }
+
+    /// [`Image::shape_error`] as the writers' error.
+    fn check_shape(&self, path: &Path) -> Result<(), SppmError> {
+        match self.shape_error() {
+            None => Ok(()),
+            Some(message) => Err(SppmError::Output {
+                path: path.to_path_buf(),
+                message,
+            }),
+        }
+    }
+
+    /// The pixel at column `x`, row `y` (0 = top); panics outside the image.
     pub fn get(&self, x: usize, y: usize) -> [f32; 3] {
         self.pixels[y * self.width + x]
     }
@@ -136,8 +181,11 @@ impl Image {
     /// Writes linear RGB as 32-bit float EXR (RLE-compressed 64×64 tiles, the exr crate's
     /// default, but in increasing order: its parallel compressor otherwise writes the tiles
     /// as they finish, so the same image gave different bytes from run to run).
+    /// Errors ([`SppmError::Output`]): an image without pixels, a side above
+    /// [`MAX_IMAGE_SIDE`], `pixels.len() != width × height`, I/O.
     pub fn write_exr(&self, path: impl AsRef<Path>) -> Result<(), SppmError> {
         use exr::prelude::*;
+        self.check_shape(path.as_ref())?;
         let encoding = Encoding {
             line_order: LineOrder::Increasing,
             ..Encoding::FAST_LOSSLESS
@@ -154,9 +202,11 @@ impl Image {
         })
     }
     /// Writes a tonemapped 8-bit sRGB PNG.
-    /// Errors: a NaN exposure ([`SppmError::BadOption`]), I/O.
+    /// Errors: a NaN exposure ([`SppmError::BadOption`]); the image's shape as for
+    /// [`Image::write_exr`], and I/O ([`SppmError::Output`]).
     pub fn write_png(&self, path: impl AsRef<Path>, tonemap: &Tonemap) -> Result<(), SppmError> {
         check_exposure(tonemap)?;
+        self.check_shape(path.as_ref())?;
         let buf = self.to_srgb8(tonemap);
         write_atomic(path.as_ref(), |tmp| {
             image::save_buffer_with_format(
@@ -184,7 +234,8 @@ fn check_exposure(tonemap: &Tonemap) -> Result<(), SppmError> {
 }
 
 /// Writes the frames as a looping animated GIF, `delay_ms` per frame, tonemapped like the
-/// PNGs. Errors: a NaN exposure, no frames, frames of different sizes, I/O.
+/// PNGs. Errors: a NaN exposure, no frames, a frame whose shape [`Image::write_exr`] would
+/// refuse, frames of different sizes, I/O.
 pub fn write_gif(
     frames: &[Image],
     path: impl AsRef<Path>,
@@ -200,6 +251,11 @@ pub fn write_gif(
     let Some(first) = frames.first() else {
         return Err(fail("no frames to write".into()));
     };
+    for (k, f) in frames.iter().enumerate() {
+        if let Some(m) = f.shape_error() {
+            return Err(fail(format!("frame {k}: {m}")));
+        }
+    }
     if frames
         .iter()
         .any(|f| f.width != first.width || f.height != first.height)
@@ -212,17 +268,19 @@ pub fn write_gif(
         enc.set_repeat(Repeat::Infinite)
             .map_err(|e| e.to_string())?;
         let delay = Delay::from_numer_denom_ms(delay_ms, 1);
-        let gif_frames = frames.iter().map(|f| {
+        for f in frames {
             let rgba: Vec<u8> = f
                 .to_srgb8(tonemap)
                 .chunks_exact(3)
                 .flat_map(|c| [c[0], c[1], c[2], 255])
                 .collect();
-            let img =
-                RgbaImage::from_raw(f.width as u32, f.height as u32, rgba).unwrap_or_default();
-            Frame::from_parts(img, 0, 0, delay)
-        });
-        enc.encode_frames(gif_frames).map_err(|e| e.to_string())
+            // the shapes were checked above; an empty default frame here wrote a blank GIF
+            let img = RgbaImage::from_raw(f.width as u32, f.height as u32, rgba)
+                .ok_or("frame buffer does not match its size")?;
+            enc.encode_frame(Frame::from_parts(img, 0, 0, delay))
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
     })
 }
 
@@ -303,6 +361,65 @@ mod tests {
             assert!(std::fs::read(&again).unwrap() == want, "write {k} differs");
         }
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// An image whose public fields disagree, or without pixels, is refused by every writer
+    /// with an error naming the file, and nothing is written: the PNG encoder panicked on a
+    /// short buffer, the EXR writer indexed out of bounds, and the GIF writer wrote blank
+    /// frames and returned Ok.
+    #[test]
+    fn inconsistent_or_empty_images_are_refused() {
+        let dir = std::env::temp_dir().join(format!("caustic-sppm-shape-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let short = Image {
+            width: 4,
+            height: 4,
+            pixels: vec![[1.0; 3]; 3],
+        };
+        let huge = Image {
+            width: MAX_IMAGE_SIDE + 1,
+            height: 1,
+            pixels: vec![[0.0; 3]; MAX_IMAGE_SIDE + 1],
+        };
+        let cases = [
+            (short, "the image is 4x4 but has 3 pixels, not 16"),
+            (Image::new(0, 0), "the image is 0x0: nothing to write"),
+            (Image::new(3, 0), "the image is 3x0: nothing to write"),
+            (huge, "the image is 16385x1: a side exceeds 16384 pixels"),
+        ];
+        let t = Tonemap::default();
+        for (img, want) in &cases {
+            for name in ["x.png", "x.exr", "x.gif"] {
+                let path = dir.join(name);
+                let e = match name {
+                    "x.png" => img.write_png(&path, &t),
+                    "x.exr" => img.write_exr(&path),
+                    _ => write_gif(std::slice::from_ref(img), &path, &t, 10),
+                }
+                .unwrap_err();
+                assert!(matches!(e, SppmError::Output { .. }), "{e:?}");
+                let msg = e.to_string();
+                assert!(msg.contains(name) && msg.ends_with(want), "{msg}");
+                assert!(!path.exists(), "{name}: {want}");
+            }
+        }
+        // a bad second frame is named
+        let bad = cases[0].0.clone();
+        let e = write_gif(&[Image::new(4, 4), bad], dir.join("y.gif"), &t, 10).unwrap_err();
+        assert!(
+            e.to_string()
+                .ends_with("frame 1: the image is 4x4 but has 3 pixels, not 16")
+        );
+        assert!(!dir.join("y.gif").exists());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// `Image::new` refuses sides beyond the renderer's limit instead of wrapping
+    /// `width × height` (2³³ × 2³¹ gave 0 pixels in release builds).
+    #[test]
+    #[should_panic(expected = "a side exceeds MAX_IMAGE_SIDE")]
+    fn image_new_refuses_oversized_sides() {
+        let _ = Image::new(1 << 33, 1 << 31);
     }
 
     #[test]

@@ -79,6 +79,14 @@ pub type EditError = Box<dyn std::error::Error + Send + Sync>;
 /// The per-iteration photon-editing hook: after tracing and before splatting, the renderer
 /// hands over the caustic photons grouped by [`SourceId`] (groups sorted by id). The editor
 /// may move photons ([`Photon::move_to`]), change their flux, or drop them.
+///
+/// A photon left with a non-finite position or normal, or a flux that is non-finite or
+/// negative in any channel, is dropped as if the editor had set [`Photon::dropped`], and
+/// counted in [`crate::IterationStats::dropped_photons`]. A finite flux is used as it is:
+/// keep fluxes near the traced ones, since one large enough that the radiance estimate
+/// leaves f32's range (e.g. 10³⁰⁰) gives infinite pixels. A photon moved far outside the
+/// traced photons and the visible points (beyond the box around them grown by its own size)
+/// can reach no pixel and is left out of the estimate without being counted as dropped.
 pub trait PhotonEditor {
     /// Edits one iteration's caustic photons in place.
     fn edit(&mut self, ctx: &EditContext<'_>, groups: &mut [PhotonGroup]) -> Result<(), EditError>;

@@ -5,8 +5,8 @@
 use crate::error::SppmError;
 use crate::grid::PhotonGrid;
 use crate::material::{Material, fresnel_conductor, fresnel_dielectric};
-use crate::math::{V3, reflect, v3};
-use crate::output::Image;
+use crate::math::{Aabb, V3, reflect, v3};
+use crate::output::{Image, MAX_IMAGE_SIDE};
 use crate::photon::{EditContext, Photon, PhotonEditor, PhotonGroup, SourceId};
 use crate::rng::{Purpose, Rng};
 use crate::scene::{Hit, Scene};
@@ -39,9 +39,9 @@ pub const MAX_DEPTH: usize = 1024;
 /// Render settings, built as `RenderOptions::new().size(512, 512).photons(1_000_000)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RenderOptions {
-    /// Image width in pixels (default 256).
+    /// Image width in pixels (default 256; 1 ..= [`crate::MAX_IMAGE_SIDE`]).
     pub width: usize,
-    /// Image height in pixels (default 256).
+    /// Image height in pixels (default 256; 1 ..= [`crate::MAX_IMAGE_SIDE`]).
     pub height: usize,
     /// SPPM iterations per frame (default 16).
     pub iterations: usize,
@@ -163,11 +163,10 @@ impl RenderOptions {
                 reason: reason.into(),
             })
         };
-        if !(1..=16384).contains(&self.width) {
-            return bad("width", "must be in 1..=16384");
-        }
-        if !(1..=16384).contains(&self.height) {
-            return bad("height", "must be in 1..=16384");
+        for (name, side) in [("width", self.width), ("height", self.height)] {
+            if !(1..=MAX_IMAGE_SIDE).contains(&side) {
+                return bad(name, &format!("must be in 1..={MAX_IMAGE_SIDE}"));
+            }
         }
         if self.iterations == 0 {
             return bad("iterations", "must be >= 1");
@@ -220,7 +219,8 @@ pub struct IterationStats {
     pub caustic_photons: u64,
     /// Indirect photons stored.
     pub indirect_photons: u64,
-    /// Caustic photons the editor dropped.
+    /// Caustic photons the editor dropped, or left with a non-finite position or normal or
+    /// a non-finite or negative flux.
     pub dropped_photons: u64,
     /// Kernel radius used.
     pub radius: f64,
@@ -253,7 +253,8 @@ pub struct FrameStats {
     pub caustic_photons: u64,
     /// Indirect photons stored in all iterations.
     pub indirect_photons: u64,
-    /// Caustic photons dropped by the editor.
+    /// Caustic photons dropped by the editor or left unusable (see
+    /// [`IterationStats::dropped_photons`]).
     pub dropped_photons: u64,
     /// First iteration's radius.
     pub initial_radius: f64,
@@ -328,7 +329,7 @@ pub fn render(
     let mut r = Renderer::new(scene, options.clone())?;
     let total = options.frames * options.iterations;
     for (f, &t) in times.iter().enumerate() {
-        r.begin_frame(f, t);
+        r.begin_frame(f, t)?;
         for k in 0..options.iterations {
             let last = r.iterate(editor)?;
             progress(&Progress {
@@ -389,13 +390,23 @@ impl<'a> Renderer<'a> {
             stats: FrameStats::default(),
             started: Instant::now(),
         };
-        r.begin_frame(0, t0);
+        r.begin_frame(0, t0)?;
         Ok(r)
     }
 
     /// Starts frame `frame` at time `t`: clears the estimate and restarts the radius
     /// schedule (iteration k of every frame uses the same random streams).
-    pub fn begin_frame(&mut self, frame: usize, t: f64) {
+    ///
+    /// Errors: [`SppmError::BadOption`] (`t`) for a non-finite `t`, as
+    /// [`RenderOptions::validate`] refuses in `times` (the editor was handed a NaN `t`);
+    /// nothing changes then.
+    pub fn begin_frame(&mut self, frame: usize, t: f64) -> Result<(), SppmError> {
+        if !t.is_finite() {
+            return Err(SppmError::BadOption {
+                name: "t",
+                reason: "must be finite".into(),
+            });
+        }
         self.frame = frame;
         self.t = t;
         self.k = 0;
@@ -411,6 +422,7 @@ impl<'a> Renderer<'a> {
             ..FrameStats::default()
         };
         self.started = Instant::now();
+        Ok(())
     }
 
     /// Iterations done in this frame.
@@ -458,6 +470,14 @@ impl<'a> Renderer<'a> {
         st.indirect_photons = indirect.len() as u64;
 
         let mut groups = traced.groups;
+        // where the photons landed before editing, for `gather_region`
+        let mut landed = Aabb::EMPTY;
+        for p in groups.iter().flat_map(|g| &g.photons) {
+            landed.grow(v3(p.position));
+        }
+        for (x, _, _) in &indirect {
+            landed.grow(*x);
+        }
         let t2 = Instant::now();
         let receivers = scene.receivers();
         let ctx = EditContext {
@@ -488,7 +508,9 @@ impl<'a> Renderer<'a> {
                     continue;
                 }
                 let (x, n, f) = (v3(p.position), v3(p.normal), v3(p.flux));
-                if x.is_finite() && n.is_finite() && f.is_finite() {
+                // an edited flux that is infinite or negative would make infinite or negative
+                // radiance: dropped like a photon moved to a non-finite point
+                if x.is_finite() && n.is_finite() && f.is_finite() && f.min_element() >= 0.0 {
                     splat.push((x, n, f));
                 } else {
                     st.dropped_photons += 1;
@@ -496,6 +518,15 @@ impl<'a> Renderer<'a> {
             }
         }
         splat.extend(indirect);
+        // The grid stores positions in f32 relative to the photons' bounding box: one photon
+        // an editor moved to 10¹² cost every other photon its precision (the mean radiance
+        // moved by 6 %). Photons far outside the traced ones and the visible points can
+        // never be gathered: leave them out. Unedited photons always lie inside, so then the
+        // vector, and the image's bits, stay as they are.
+        let reach = gather_region(landed, &visible, self.radius);
+        if !reach.is_empty() && splat.iter().any(|(x, _, _)| !reach.contains(*x)) {
+            splat.retain(|(x, _, _)| reach.contains(*x));
+        }
         let grid = PhotonGrid::build(&splat, self.radius);
         let kernel = 1.0 / (PI * self.radius * self.radius);
         self.sum
@@ -556,6 +587,23 @@ impl<'a> Renderer<'a> {
             s.caustic_photons_per_second = s.caustic_photons as f64 / s.seconds_tracing;
         }
         s
+    }
+}
+
+/// The box `landed` (around the photons as traced) and the visible points, grown on every
+/// side by its largest extent plus `r` (empty if both are). A photon outside it is farther
+/// than `r` from every visible point, and no unedited photon lies outside.
+fn gather_region(mut b: Aabb, visible: &[Option<Visible>], r: f64) -> Aabb {
+    for v in visible.iter().flatten() {
+        b.grow(v.p);
+    }
+    if b.is_empty() {
+        return b;
+    }
+    let m = V3::splat((b.max - b.min).max_element() + r);
+    Aabb {
+        min: b.min - m,
+        max: b.max + m,
     }
 }
 

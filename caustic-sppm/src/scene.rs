@@ -146,9 +146,17 @@ impl Scene {
     }
 
     /// Sets the radiance of rays that leave the scene (default black; it lights nothing).
-    pub fn with_background(mut self, background: [f64; 3]) -> Scene {
+    ///
+    /// Errors: [`SppmError::Invalid`] (element `scene`, field `background`) unless every
+    /// channel is finite and in [0, [`crate::MAX_EMISSION`]], as in a scene file; a NaN,
+    /// negative or infinite background rendered NaN, negative or infinite pixels.
+    pub fn with_background(mut self, background: [f64; 3]) -> Result<Scene, SppmError> {
+        crate::check::emission("background", &background).map_err(|error| SppmError::Invalid {
+            element: "scene".into(),
+            error,
+        })?;
         self.background = background;
-        self
+        Ok(self)
     }
     /// Sets the scene's default render options (a scene file's `[render]` table).
     pub fn with_render_options(mut self, options: RenderOptions) -> Scene {

@@ -404,10 +404,9 @@ fn parse_root(ctx: &Ctx<'_>, root: &Spanned<DeValue<'_>>) -> R<Scene> {
     if lights.is_empty() {
         return Err(ctx.err(&(0..0), "", "the scene has no [[lights]]"));
     }
-    let scene = Scene::new(camera, objects, lights)?;
-    Ok(scene
-        .with_background(background)
-        .with_render_options(options))
+    // the background was checked above, where its line is known
+    let scene = Scene::new(camera, objects, lights)?.with_background(background)?;
+    Ok(scene.with_render_options(options))
 }
 
 fn parse_material(f: &mut Fields<'_, '_, '_>) -> R<Material> {

@@ -423,3 +423,51 @@ fn ball_lens_focus() {
         );
     }
 }
+
+/// A directional beam wider than the specular objects caustics them like an unbounded
+/// directional light: the same caustic photons, bit for bit (its photon origins were spread
+/// over the whole beam, and a ball under a beam of radius 10 got 241 of 100 000).
+#[test]
+fn a_wide_beam_wastes_no_photons() {
+    let scene = |beam: Option<Beam>| {
+        Scene::new(
+            cam(),
+            vec![
+                Object::new(
+                    "ball",
+                    Shape::Sphere {
+                        center: [0.0, 0.0, 0.5],
+                        radius: 0.5,
+                    },
+                    Material::glass(1.5),
+                ),
+                Object::new(
+                    "table",
+                    Shape::Quad {
+                        center: [0.0; 3],
+                        u: [3.0, 0.0, 0.0],
+                        v: [0.0, 3.0, 0.0],
+                    },
+                    diffuse(0.8),
+                ),
+            ],
+            vec![Light::Directional {
+                direction: [0.3, 0.0, -1.0],
+                irradiance: [1.0; 3],
+                beam,
+            }],
+        )
+        .unwrap()
+    };
+    let unbounded = trace_caustics(&scene(None), 100_000, 0, 0, 16);
+    for radius in [10.0, 1e30] {
+        let wide = Beam {
+            center: [0.0, 0.0, 0.5],
+            radius,
+        };
+        let traced = trace_caustics(&scene(Some(wide)), 100_000, 0, 0, 16);
+        assert_eq!(traced.groups, unbounded.groups, "radius {radius}");
+    }
+    let n: usize = unbounded.groups.iter().map(|g| g.photons.len()).sum();
+    assert!(n > 50_000, "{n}");
+}

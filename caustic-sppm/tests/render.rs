@@ -407,3 +407,100 @@ fn a_scaled_ring_under_a_directional_light_renders_the_same_image() {
         assert!(scaled == unit, "scaled by 2^{k}");
     }
 }
+
+/// The editor hands back photons the estimate cannot use: a flux that is negative or
+/// infinite in a channel drops the photon like a non-finite position, counted as dropped
+/// (a flux of −1 rendered negative radiance).
+#[test]
+fn photons_with_negative_or_infinite_flux_are_dropped() {
+    let scene = Scene::builtin("sphere").unwrap();
+    let opts = small();
+    let mut drop_all = |_: &EditContext<'_>, groups: &mut [PhotonGroup]| -> Result<(), EditError> {
+        groups
+            .iter_mut()
+            .flat_map(|g| &mut g.photons)
+            .for_each(|p| p.dropped = true);
+        Ok(())
+    };
+    let direct = render(&scene, &opts, &mut drop_all, &mut |_| {}).unwrap();
+    for bad in [[-1.0, 0.5, 0.5], [0.5, f64::INFINITY, 0.5], [f64::NAN; 3]] {
+        let mut set = |_: &EditContext<'_>, groups: &mut [PhotonGroup]| -> Result<(), EditError> {
+            groups
+                .iter_mut()
+                .flat_map(|g| &mut g.photons)
+                .for_each(|p| p.flux = bad);
+            Ok(())
+        };
+        let out = render(&scene, &opts, &mut set, &mut |_| {}).unwrap();
+        assert_eq!(out.frames, direct.frames, "{bad:?}");
+        let s = &out.stats[0];
+        assert_eq!(s.dropped_photons, s.caustic_photons, "{bad:?}");
+    }
+}
+
+/// One photon an editor moves far away no longer costs the others their precision: the
+/// grid stored positions in f32 around the middle of all photons, and a photon at 10¹²
+/// moved the mean radiance by 6 %. Now such a photon, which no visible point can gather,
+/// is left out, and the image is exactly the one without it.
+#[test]
+fn a_photon_moved_far_away_changes_nothing() {
+    let scene = Scene::builtin("sphere").unwrap();
+    let opts = small();
+    let mut far = |_: &EditContext<'_>, groups: &mut [PhotonGroup]| -> Result<(), EditError> {
+        groups[0].photons[0].position = [1e12, -3e11, 0.0];
+        Ok(())
+    };
+    let mut gone = |_: &EditContext<'_>, groups: &mut [PhotonGroup]| -> Result<(), EditError> {
+        groups[0].photons[0].dropped = true;
+        Ok(())
+    };
+    assert_eq!(run(&scene, &opts, &mut far), run(&scene, &opts, &mut gone));
+}
+
+/// `Renderer::begin_frame` checks `t` as `RenderOptions::validate` checks `times`: a NaN
+/// `t` reached the editor.
+#[test]
+fn begin_frame_refuses_a_non_finite_t() {
+    let scene = Scene::builtin("ring").unwrap();
+    let mut r = Renderer::new(&scene, small()).unwrap();
+    for t in [f64::NAN, f64::INFINITY] {
+        let e = r.begin_frame(1, t).unwrap_err();
+        assert_eq!(e.to_string(), "render option t must be finite");
+    }
+    let mut seen = Vec::new();
+    let mut record = |ctx: &EditContext<'_>, _: &mut [PhotonGroup]| -> Result<(), EditError> {
+        seen.push((ctx.frame, ctx.t));
+        Ok(())
+    };
+    r.iterate(&mut record).unwrap();
+    r.begin_frame(2, 0.25).unwrap();
+    r.iterate(&mut record).unwrap();
+    assert_eq!(seen, vec![(0, 0.0), (2, 0.25)]);
+}
+
+/// A background is an emitted radiance, checked as in a scene file (a NaN, negative or
+/// infinite one rendered NaN, negative or infinite pixels).
+#[test]
+fn a_bad_background_is_refused() {
+    for bg in [
+        [f64::NAN, 0.0, 0.0],
+        [-1.0; 3],
+        [f64::INFINITY; 3],
+        [1e300; 3],
+    ] {
+        let e = Scene::builtin("sphere")
+            .unwrap()
+            .with_background(bg)
+            .unwrap_err();
+        assert!(matches!(e, SppmError::Invalid { .. }), "{e:?}");
+        assert!(
+            e.to_string().starts_with("scene: background must be"),
+            "{e}"
+        );
+    }
+    let s = Scene::builtin("sphere")
+        .unwrap()
+        .with_background([0.25; 3])
+        .unwrap();
+    assert_eq!(s.background(), [0.25; 3]);
+}

@@ -324,6 +324,10 @@ fn malformed_objects_and_lights_appended() {
             "material \"m\": eta must be > 0",
         ),
         (
+            "[materials.m]\ntype = \"conductor\"\neta = 1.0\nk = 1e80",
+            "material \"m\": k must be at most 1e6 per channel",
+        ),
+        (
             "[materials.m]\ntype = \"mirror\"\nreflectance = 2.0",
             "reflectance must be in [0, 1]",
         ),
