@@ -158,7 +158,7 @@ impl Assigner for Emd {
             .map(|(i, &j)| PlanEntry { i, j, mass })
             .collect();
         let cost = plan_cost(&plan, &geo);
-        let info = info_for(
+        let mut info = info_for(
             "emd",
             source,
             target,
@@ -168,6 +168,8 @@ impl Assigner for Emd {
             iterations,
             start,
         );
+        // mass 1/m on each pair of a permutation: every row and column sum is exactly 1/m
+        info.marginal_error = Some(0.0);
         Ok(Assignment {
             perm,
             plan: Some(plan),

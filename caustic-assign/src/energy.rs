@@ -407,9 +407,9 @@ pub fn delta_energy(params: &EnergyParams, f: f64, df: f64, dl: f64, m: usize) -
 /// let b = [[0.1, 0.0], [0.0, 1.9], [1.0, 0.2], [2.0, 2.0]];
 /// let p = EnergyParams::new(0.1);
 /// let mut s = SwapEnergy::new(&a, &b, &[0, 1, 2, 3], p).unwrap();
-/// let d = s.swap_delta(1, 2);
+/// let d = s.swap_delta(1, 2).unwrap();
 /// let before = s.energy();
-/// s.apply_swap(1, 2);
+/// s.apply_swap(1, 2).unwrap();
 /// let full = energy(&a, &b, s.perm(), p).unwrap().energy;
 /// assert!((before + d - full).abs() < 1e-12);
 /// assert!((s.energy() - full).abs() < 1e-12);
@@ -539,9 +539,47 @@ impl SwapEnergy {
         self.l = l;
     }
 
+    /// [`AssignError::IndexOutOfRange`] unless r, s < m.
+    fn check_swap(&self, r: usize, s: usize) -> Result<(), AssignError> {
+        match [r, s].into_iter().find(|&k| k >= self.m) {
+            Some(index) => Err(AssignError::IndexOutOfRange { index, len: self.m }),
+            None => Ok(()),
+        }
+    }
+
     /// (ΔF, ΔL) of exchanging σ_r and σ_s, O(m).
+    ///
+    /// Errors: r or s ≥ m ([`AssignError::IndexOutOfRange`]).
     #[inline]
-    pub fn swap_delta_terms(&self, r: usize, s: usize) -> (f64, f64) {
+    pub fn swap_delta_terms(&self, r: usize, s: usize) -> Result<(f64, f64), AssignError> {
+        self.check_swap(r, s)?;
+        Ok(self.delta_terms(r, s))
+    }
+
+    /// Exact ΔE of exchanging σ_r and σ_s, O(m).
+    ///
+    /// Errors: r or s ≥ m ([`AssignError::IndexOutOfRange`]).
+    #[inline]
+    pub fn swap_delta(&self, r: usize, s: usize) -> Result<f64, AssignError> {
+        self.check_swap(r, s)?;
+        Ok(self.delta(r, s))
+    }
+
+    /// Exchange σ_r and σ_s and update F, L and P, O(m).
+    ///
+    /// Errors: r or s ≥ m ([`AssignError::IndexOutOfRange`]); σ is then unchanged.
+    pub fn apply_swap(&mut self, r: usize, s: usize) -> Result<(), AssignError> {
+        self.check_swap(r, s)?;
+        self.swap(r, s);
+        Ok(())
+    }
+
+    // Unchecked versions (r, s < m, else a slice index panics) for the searches, whose
+    // loops run over 0..m: no bounds test on their O(m³) hot path.
+
+    /// [`Self::swap_delta_terms`] for r, s < m.
+    #[inline]
+    pub(crate) fn delta_terms(&self, r: usize, s: usize) -> (f64, f64) {
         if r == s {
             return (0.0, 0.0);
         }
@@ -560,19 +598,19 @@ impl SwapEnergy {
         (df, dl)
     }
 
-    /// Exact ΔE of exchanging σ_r and σ_s, O(m).
+    /// [`Self::swap_delta`] for r, s < m.
     #[inline]
-    pub fn swap_delta(&self, r: usize, s: usize) -> f64 {
-        let (df, dl) = self.swap_delta_terms(r, s);
+    pub(crate) fn delta(&self, r: usize, s: usize) -> f64 {
+        let (df, dl) = self.delta_terms(r, s);
         delta_energy(&self.params, self.f, df, dl, self.m)
     }
 
-    /// Exchange σ_r and σ_s and update F, L and P, O(m).
-    pub fn apply_swap(&mut self, r: usize, s: usize) {
+    /// [`Self::apply_swap`] for r, s < m.
+    pub(crate) fn swap(&mut self, r: usize, s: usize) {
         if r == s {
             return;
         }
-        let (df, dl) = self.swap_delta_terms(r, s);
+        let (df, dl) = self.delta_terms(r, s);
         self.f = (self.f + df).max(0.0);
         self.l += dl;
         self.perm.swap(r, s);

@@ -158,6 +158,35 @@ pub enum AssignError {
     /// A permutation handed in is not a bijection of 0..m.
     #[error("invalid permutation: {0}")]
     InvalidPermutation(String),
+    /// An index handed in (a swap of [`SwapEnergy`](crate::SwapEnergy)) is not below the
+    /// number of points.
+    #[error("index {index} is out of range for {len} points")]
+    IndexOutOfRange {
+        /// The index.
+        index: usize,
+        /// The number of points m.
+        len: usize,
+    },
+    /// A column price (an auction's) or potential (a warm-started LAP's) is NaN or infinite.
+    #[error("column price {col} is {value:?}: prices and potentials must be finite")]
+    NonFinitePrice {
+        /// Column of the price.
+        col: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A parameter of [`lap::auction`](crate::lap::auction) is outside its domain: ε
+    /// (`eps_start`, `eps_end`) must be finite and positive, `factor` finite and above 1,
+    /// and the prices the schedule can reach (`price bound`) far below `f64::MAX`.
+    #[error("auction {name} = {value:?} is invalid: {rule}")]
+    BadAuctionParameter {
+        /// Which parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must satisfy.
+        rule: &'static str,
+    },
 }
 
 /// Size in GB of a dense `rows × cols` matrix of `f64`.

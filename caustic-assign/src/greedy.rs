@@ -1867,7 +1867,7 @@ mod tests {
             // and the deltas are those of SwapEnergy
             let se = crate::SwapEnergy::new(&a, &b, &s.perm, params).unwrap();
             for (u, v) in [(0, 1), (3, 30), (12, 36)] {
-                let (df, dl) = se.swap_delta_terms(u, v);
+                let (df, dl) = se.swap_delta_terms(u, v).unwrap();
                 assert!((df - s.df[tri(37, u, v)]).abs() < 1e-9);
                 assert!((dl - s.dl[tri(37, u, v)]).abs() < 1e-12);
             }

@@ -32,7 +32,12 @@ pub struct LapSolution {
 
 /// Minimize `Σ_i cost[i·n + row_to_col[i]]` over permutations, exactly.
 ///
-/// `cost` is row-major n×n with finite entries.
+/// `cost` is row-major n×n with finite entries. Costs so large that the auction's prices
+/// could overflow (a range beyond about `f64::MAX / 100`) are solved by the cold-started JV
+/// on the costs scaled by 2⁻⁸, which is exact but for subnormal costs; the potentials are
+/// scaled back (shifted to centre them), and are ±∞ only where no shift makes them finite.
+///
+/// Errors: n = 0, `cost.len()` ≠ n² (n² overflowing included), a non-finite cost.
 ///
 /// ```
 /// use caustic_assign::lap::solve_dense;
@@ -53,9 +58,36 @@ pub fn solve_dense(cost: &[f64], n: usize) -> Result<LapSolution, AssignError> {
     }
     // ε down to 10⁻⁶ of the range per row: finer prices save no augmentations worth their
     // extra auction phases.
-    let (_, prices) = auction(cost, n, range * 0.25, range * 1e-6 / n as f64, 8.0);
+    let eps = (range * 0.25, range * 1e-6 / n as f64, 8.0);
+    if !prices_fit(price_bound((lo, hi), (0.0, 0.0), eps)) {
+        // costs near ±f64::MAX (hi − lo may be ∞): the auction's prices could reach ∞,
+        // and JV warm-started from them is not optimal
+        return Ok(jv_scaled(cost, n));
+    }
+    let (_, prices) = auction_bounded(cost, (lo, hi), n, vec![0.0; n], eps, true);
     let v: Vec<f64> = prices.iter().map(|p| -p).collect();
     Ok(jv(cost, n, Some(&v)))
+}
+
+/// The power of two [`jv_scaled`] scales costs by: ranges up to 2·`f64::MAX` come down to
+/// `f64::MAX` / 128, far enough for JV's potentials and reduced costs (a few ranges).
+const SCALE_DOWN: f64 = 1.0 / 256.0;
+
+/// Cold JV on `cost` · [`SCALE_DOWN`], for costs too large for [`solve_dense`]'s auction. A
+/// power-of-two scaling rounds nothing but subnormals, so JV takes the same steps as on the
+/// costs themselves with an unbounded exponent; the cost is summed from the originals.
+fn jv_scaled(cost: &[f64], n: usize) -> LapSolution {
+    let scaled: Vec<f64> = cost.iter().map(|&c| c * SCALE_DOWN).collect();
+    let mut sol = jv(&scaled, n, None);
+    sol.cost = (0..n).map(|i| cost[i * n + sol.row_to_col[i]]).sum();
+    // potentials are defined up to a common shift: centre them before scaling back, so
+    // that they overflow only when their spread does
+    let (lo, hi) = min_max(&sol.col_potential);
+    let mid = lo / 2.0 + hi / 2.0;
+    for v in &mut sol.col_potential {
+        *v = (*v - mid) / SCALE_DOWN;
+    }
+    sol
 }
 
 /// The classic cold-started Jonker–Volgenant algorithm (column reduction, reduction transfer,
@@ -66,8 +98,14 @@ pub fn solve_dense_jv(cost: &[f64], n: usize) -> Result<LapSolution, AssignError
 }
 
 /// [`solve_dense`] warm-started from given column potentials (for example those of a
-/// previous, similar problem): exact for any finite potentials, fast when they are nearly
-/// optimal.
+/// previous, similar problem): fast when they are nearly optimal. The result is always a
+/// permutation, optimal up to the rounding of the reduced costs `c − v`, about
+/// n · ulp(max |v|): exact in practice while the potentials stay within ~10⁸ of the cost
+/// scale, not beyond (costs in [0, 1), potentials up to 10¹⁵: 78 of 600 problems with
+/// n ≤ 7 missed the optimum, by up to 0.18; up to 10¹²: none).
+///
+/// Errors: those of [`solve_dense`], `col_potential.len()` ≠ n
+/// ([`AssignError::SizeMismatch`]), a non-finite potential ([`AssignError::NonFinitePrice`]).
 pub fn solve_dense_warm(
     cost: &[f64],
     n: usize,
@@ -80,13 +118,7 @@ pub fn solve_dense_warm(
             target_len: col_potential.len(),
         });
     }
-    if let Some(col) = col_potential.iter().position(|v| !v.is_finite()) {
-        return Err(AssignError::NonFiniteCost {
-            row: 0,
-            col,
-            value: col_potential[col],
-        });
-    }
+    check_prices(col_potential)?;
     Ok(jv(cost, n, Some(col_potential)))
 }
 
@@ -146,7 +178,8 @@ fn check_dense(cost: &[f64], n: usize) -> Result<(), AssignError> {
     if n == 0 {
         return Err(AssignError::Empty(crate::Side::Source));
     }
-    if cost.len() != n * n {
+    // unchecked, n = 2³² would pass an empty slice (n² wraps to 0)
+    if n.checked_mul(n) != Some(cost.len()) {
         return Err(AssignError::SizeMismatch {
             source_len: n,
             target_len: cost.len() / n,
@@ -160,6 +193,16 @@ fn check_dense(cost: &[f64], n: usize) -> Result<(), AssignError> {
         });
     }
     Ok(())
+}
+
+fn check_prices(prices: &[f64]) -> Result<(), AssignError> {
+    match prices.iter().position(|p| !p.is_finite()) {
+        Some(col) => Err(AssignError::NonFinitePrice {
+            col,
+            value: prices[col],
+        }),
+        None => Ok(()),
+    }
 }
 
 /// JV from scratch (`warm = None`) or from column potentials `warm`: every row then takes its
@@ -777,28 +820,33 @@ const F32_MIN_N: usize = 64;
 /// the optimum (ε-complementary slackness), or n·`eps_end`·(1 + 1/16) when `eps_end` is
 /// coarse enough, about 2⁻¹⁷ of the cost range or more, for the last phase to scan in
 /// single precision (n ≥ 64). `eps_start` should be about the cost range
-/// divided by a few; each phase divides ε by `factor` and keeps the prices. Used by the
-/// default optimizer's Frank–Wolfe steps, which need a good linear minimizer, not an exact
-/// one (they accept a step only when the true energy drops).
+/// divided by a few; each phase divides ε by `factor` and keeps the prices. `eps_end` is
+/// raised to 10⁻¹³ of the largest cost magnitude and `factor` to 1.5 (finer buys only
+/// rounding noise, or more phases). Used by the default optimizer's Frank–Wolfe steps,
+/// which need a good linear minimizer, not an exact one (they accept a step only when the
+/// true energy drops).
+///
+/// Errors: n = 0, `cost.len()` ≠ n², a non-finite cost (as [`solve_dense`]);
+/// [`AssignError::BadAuctionParameter`] for an ε that is not finite and positive, a
+/// `factor` that is not finite and above 1, or a schedule whose prices could overflow
+/// (`price bound`: the largest |cost| and |price| plus 2·(phases + 1)·(cost range +
+/// `eps_start`) must stay below `f64::MAX` / 4).
 pub fn auction(
     cost: &[f64],
     n: usize,
     eps_start: f64,
     eps_end: f64,
     factor: f64,
-) -> (Vec<usize>, Vec<f64>) {
-    auction_bounded(
-        cost,
-        min_max(cost),
-        n,
-        vec![0.0f64; n],
-        (eps_start, eps_end, factor),
-        true,
-    )
+) -> Result<(Vec<usize>, Vec<f64>), AssignError> {
+    checked_auction(cost, n, None, (eps_start, eps_end, factor))
 }
 
 /// [`auction`] from given column prices (e.g. those of a nearby cost matrix): the result is
-/// ε-optimal whatever the prices; good prices only make it faster.
+/// ε-optimal whatever the prices, up to the rounding of `cost + price` (prices many orders
+/// of magnitude above the costs drown their differences); good prices only make it faster.
+///
+/// Errors: those of [`auction`], `prices.len()` ≠ n ([`AssignError::SizeMismatch`]), a
+/// non-finite price ([`AssignError::NonFinitePrice`]).
 pub fn auction_warm(
     cost: &[f64],
     n: usize,
@@ -806,16 +854,86 @@ pub fn auction_warm(
     eps_start: f64,
     eps_end: f64,
     factor: f64,
-) -> (Vec<usize>, Vec<f64>) {
-    assert_eq!(prices.len(), n, "one price per column");
-    auction_bounded(
-        cost,
-        min_max(cost),
-        n,
-        prices,
-        (eps_start, eps_end, factor),
-        true,
-    )
+) -> Result<(Vec<usize>, Vec<f64>), AssignError> {
+    checked_auction(cost, n, Some(prices), (eps_start, eps_end, factor))
+}
+
+/// The public auctions' validation, once before the run (the internal callers go to
+/// [`auction_bounded`] with inputs that hold by construction). `prices`: `None` for zeros.
+fn checked_auction(
+    cost: &[f64],
+    n: usize,
+    prices: Option<Vec<f64>>,
+    eps: (f64, f64, f64),
+) -> Result<(Vec<usize>, Vec<f64>), AssignError> {
+    // the costs first: n must be known sound before n prices are allocated
+    check_dense(cost, n)?;
+    let prices = match prices {
+        Some(p) if p.len() != n => {
+            return Err(AssignError::SizeMismatch {
+                source_len: n,
+                target_len: p.len(),
+            });
+        }
+        Some(p) => {
+            check_prices(&p)?;
+            p
+        }
+        None => vec![0.0; n],
+    };
+    let bad = |name, value, rule| AssignError::BadAuctionParameter { name, value, rule };
+    let (eps_start, eps_end, factor) = eps;
+    for (name, value) in [("eps_start", eps_start), ("eps_end", eps_end)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(bad(name, value, "ε must be finite and positive"));
+        }
+    }
+    if !(factor.is_finite() && factor > 1.0) {
+        return Err(bad("factor", factor, "it must be finite and above 1"));
+    }
+    let bounds = min_max(cost);
+    let reach = price_bound(bounds, min_max(&prices), eps);
+    if !prices_fit(reach) {
+        return Err(bad(
+            "price bound",
+            reach,
+            "with these costs, prices and ε the prices could overflow (scale them down)",
+        ));
+    }
+    Ok(auction_bounded(cost, bounds, n, prices, eps, true))
+}
+
+/// Largest [`price_bound`] an auction may run with: a 4× margin below `f64::MAX` for JV's
+/// further steps from the auction's prices in [`solve_dense`].
+const PRICE_LIMIT: f64 = f64::MAX / 4.0;
+
+/// Whether a [`price_bound`] is at most [`PRICE_LIMIT`] (false for NaN: ∞ / ∞ ranges).
+fn prices_fit(bound: f64) -> bool {
+    bound <= PRICE_LIMIT
+}
+
+/// An upper bound on the magnitude of the costs plus prices an auction computes. Within a
+/// phase a column's price rises to at most an unbid column's (its price at the phase's
+/// start) plus 2·(range + ε), so over K phases the prices rise by at most 2K·(range +
+/// ε_start). An unbounded run would overflow to ∞ prices and then bid forever.
+fn price_bound(bounds: (f64, f64), prices: (f64, f64), eps: (f64, f64, f64)) -> f64 {
+    let (lo, hi) = bounds;
+    let (eps_start, eps_end, factor) = schedule(bounds, eps);
+    // the phases of `auction_inline`, and one more (logarithms apart: their ratio may overflow)
+    let phases = ((eps_start.ln() - eps_end.ln()) / factor.ln()).ceil() + 2.0;
+    (-lo).max(hi).max(0.0)
+        + prices.0.abs().max(prices.1.abs())
+        + 2.0 * phases * ((hi - lo) + eps_start)
+}
+
+/// The ε schedule an auction runs: (first ε, last ε, factor), from the requested one.
+#[inline(always)]
+fn schedule(bounds: (f64, f64), (eps_start, eps_end, factor): (f64, f64, f64)) -> (f64, f64, f64) {
+    // ε below ~1e-13 of the costs buys nothing but rounding noise
+    let (lo, hi) = bounds;
+    let scale = (-lo).max(hi).max(0.0);
+    let eps_end = eps_end.max(scale * 1e-13).max(f64::MIN_POSITIVE);
+    (eps_start.max(eps_end), eps_end, factor.max(1.5))
 }
 
 /// [`auction_warm`] given `bounds` = [`min_max`] of `cost`, which the caller computed where
@@ -904,12 +1022,8 @@ fn auction_inline<S: Simd>(simd: S, run: Auction<'_>) -> (Vec<usize>, Vec<f64>) 
     let mut owner = vec![NONE; n];
     let mut assigned = vec![NONE; n];
     let mut queue: Vec<usize> = Vec::with_capacity(n);
-    // ε below ~1e-13 of the costs buys nothing but rounding noise
     let (lo, hi) = bounds;
-    let scale = (-lo).max(hi).max(0.0);
-    let eps_end = eps_end.max(scale * 1e-13).max(f64::MIN_POSITIVE);
-    let mut eps = eps_start.max(eps_end);
-    let factor = factor.max(1.5);
+    let (mut eps, eps_end, factor) = schedule(bounds, (eps_start, eps_end, factor));
     // The single-precision costs (from `lo`), made when a phase first needs them, and prices
     // (from their least, per phase), in a power-of-two unit near the cost range, so that
     // f32 holds them whatever the scale of the costs.
@@ -1069,7 +1183,7 @@ mod tests {
                 })
                 .collect();
             let exact = solve_dense(&cost, n).unwrap().cost;
-            let (perm, _) = auction(&cost, n, 2.5, eps, 7.0);
+            let (perm, _) = auction(&cost, n, 2.5, eps, 7.0).unwrap();
             let mut seen = vec![false; n];
             assert!(perm.iter().all(|&j| !std::mem::replace(&mut seen[j], true)));
             let c: f64 = (0..n).map(|i| cost[i * n + perm[i]]).sum();

@@ -87,6 +87,12 @@ pub struct AssignInfo {
     pub iterations: usize,
     /// Wall-clock seconds of the solve (validation and reporting included).
     pub seconds: f64,
+    /// For the transport methods, the largest absolute deviation of `plan`'s row and column
+    /// sums from the weights 1/m, as [`TransportPlan::marginal_error`]: for `sinkhorn` a
+    /// sign of convergence (a plan that stopped at its iteration cap can be far from the
+    /// marginals, and its `cost` with it), for `emd` 0 (its plan is a permutation of mass
+    /// 1/m per pair). `None` for the permutation methods.
+    pub marginal_error: Option<f64>,
 }
 
 /// One entry of a sparse transport plan: `mass` moves from source `i` to target `j`.
@@ -179,5 +185,6 @@ pub(crate) fn info_for(
         norm: params.norm,
         iterations,
         seconds: start.elapsed().as_secs_f64(),
+        marginal_error: None,
     }
 }

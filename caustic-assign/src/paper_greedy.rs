@@ -68,9 +68,9 @@ impl PaperGreedy {
                     if j == k {
                         continue;
                     }
-                    let d = s.swap_delta(j, k);
+                    let d = s.delta(j, k);
                     if d < -ACCEPT_TOL * s.energy().abs() && d < 0.0 {
-                        s.apply_swap(j, k);
+                        s.swap(j, k);
                         accepted += 1;
                     }
                 }

@@ -71,7 +71,9 @@ const OMEGA_MAX: f64 = 1.99;
 /// [`Assigner`] it transports uniform weights 1/m between equal-size sets and rounds the plan
 /// to the permutation maximizing Σ_i P_{i σ(i)} (an exact LAP on −P); `info.cost` is the
 /// transport cost ⟨C, P⟩ of the entropic plan (not of the permutation), `plan` the entropic
-/// plan, and the energy is that of the permutation under the configured β and norm.
+/// plan, `info.marginal_error` that plan's (a plan stopped at the iteration cap is returned
+/// as is: check it), and the energy is that of the permutation under the configured β and
+/// norm.
 ///
 /// ```
 /// use caustic_assign::{Assigner, Emd, Sinkhorn};
@@ -306,7 +308,7 @@ impl Assigner for Sinkhorn {
         let m = source.len();
         let w = vec![1.0 / m as f64; m];
         let solved = self.solve(source, &w, target, &w)?;
-        let (plan, cost, _) = solved.plan(&w, &w);
+        let (plan, cost, marginal_error) = solved.plan(&w, &w);
         // Round: maximize Σ P_iσ(i), i.e. an exact LAP on −m·P (entries in [−1, 0]).
         let s = &solved.s;
         let v: Vec<f64> = s.beta.iter().map(|x| x.exp()).collect();
@@ -319,7 +321,7 @@ impl Assigner for Sinkhorn {
             }
         });
         let sol = crate::lap::solve_dense(&neg, m)?;
-        let info = info_for(
+        let mut info = info_for(
             "sinkhorn",
             source,
             target,
@@ -329,6 +331,8 @@ impl Assigner for Sinkhorn {
             solved.iterations,
             start,
         );
+        // the rounded permutation hides a plan that never converged: report how far it is
+        info.marginal_error = Some(marginal_error);
         Ok(Assignment {
             perm: sol.row_to_col,
             plan: Some(plan),

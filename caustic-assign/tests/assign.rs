@@ -449,8 +449,8 @@ proptest! {
         let mut s = SwapEnergy::new(&a, &b, &(0..m).collect::<Vec<_>>(), params).unwrap();
         for (r, t) in swaps {
             let (r, t) = (r % m, t % m);
-            let predicted = s.energy() + s.swap_delta(r, t);
-            s.apply_swap(r, t);
+            let predicted = s.energy() + s.swap_delta(r, t).unwrap();
+            s.apply_swap(r, t).unwrap();
             let full = energy(&a, &b, s.perm(), params).unwrap();
             prop_assert!((s.energy() - full.energy).abs() <= 1e-9 * full.energy.max(1e-3));
             prop_assert!((predicted - full.energy).abs() <= 1e-9 * full.energy.max(1e-3));

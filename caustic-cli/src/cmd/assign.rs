@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use caustic_assign::{
-    AssignError, Assigner, Emd, EnergyParams, Greedy, Lap, Norm, PaperGreedy, Side, Sinkhorn,
-    Transport,
+    AssignError, AssignInfo, Assigner, Emd, EnergyParams, Greedy, Lap, Norm, PaperGreedy, Side,
+    Sinkhorn, Transport,
 };
 use clap::{Args, ValueEnum};
 use serde_json::json;
@@ -330,7 +330,7 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
     }
     let i = &r.info;
     if args.method == Method::Sinkhorn && i.iterations >= SINKHORN_MAX_ITERATIONS {
-        unconverged(args.reg, i.iterations, None);
+        unconverged(args.reg, i.iterations, i.marginal_error);
     }
     eprintln!(
         "{name}: m = {}, E = {} (S = {}, L = {}), β = {}, {}, {:.3} s{}",
@@ -347,17 +347,26 @@ pub fn run_assign(args: &AssignArgs) -> CliResult<()> {
             .unwrap_or_default()
     );
     if args.json {
-        let mut v = json!({
-            "method": name, "m": i.m, "energy": i.energy, "structure": i.structure,
-            "displacement": i.displacement, "beta": i.beta, "norm": i.norm.as_str(),
-            "iterations": i.iterations, "seconds": i.seconds,
-        });
-        if let Some(c) = i.cost {
-            v["cost"] = json!(c);
-        }
-        super::print_json(&v)?;
+        super::print_json(&bijective_json(name, i))?;
     }
     Ok(())
+}
+
+/// `assign --json` of a bijective run: `cost` for the baselines, `marginal_error` for the
+/// transport methods (their plan's, so an unconverged Sinkhorn shows).
+fn bijective_json(name: &str, i: &AssignInfo) -> serde_json::Value {
+    let mut v = json!({
+        "method": name, "m": i.m, "energy": i.energy, "structure": i.structure,
+        "displacement": i.displacement, "beta": i.beta, "norm": i.norm.as_str(),
+        "iterations": i.iterations, "seconds": i.seconds,
+    });
+    if let Some(c) = i.cost {
+        v["cost"] = json!(c);
+    }
+    if let Some(e) = i.marginal_error {
+        v["marginal_error"] = json!(e);
+    }
+    v
 }
 
 /// Run `caustic energy`.
@@ -424,4 +433,29 @@ fn unconverged(reg: f64, iterations: usize, marginal_error: Option<f64>) {
             .unwrap_or_default(),
         num(reg)
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bijective_json_gives_the_marginal_error_of_transport_methods() {
+        let a: Vec<[f64; 2]> = (0..12).map(|k| [k as f64 * 0.1, (k % 3) as f64]).collect();
+        let b: Vec<[f64; 2]> = a.iter().map(|p| [p[1] * 0.3, p[0] + 0.05]).collect();
+        // ε = 10⁻⁶ does not converge in 50 iterations: the plan is far off its marginals
+        let s = Sinkhorn::new().reg(1e-6).max_iterations(50);
+        let s = s.assign(&a, &b).unwrap();
+        let v = bijective_json("sinkhorn", &s.info);
+        assert!(v["marginal_error"].as_f64().unwrap() > 1e-3, "{v}");
+        assert!(v["cost"].is_f64());
+        let e = Emd::new().assign(&a, &b).unwrap();
+        assert_eq!(bijective_json("emd", &e.info)["marginal_error"], 0.0);
+        let l = Lap::new().assign(&a, &b).unwrap();
+        let v = bijective_json("lap", &l.info);
+        assert!(
+            v.get("marginal_error").is_none() && v["cost"].is_f64(),
+            "{v}"
+        );
+    }
 }
