@@ -168,6 +168,28 @@ fn sinkhorn_warns_when_it_stops_unconverged() {
     let fine = run("1e-1");
     assert!(fine.status.success(), "{}", stderr(&fine));
     assert!(!stderr(&fine).contains("warning"), "{}", stderr(&fine));
+    // a bijection between equal sets: the plan behind the rounded permutation is reported too
+    write_points(&d.join("b20.npy"), &halton_unit(20, 3));
+    let bij = |method: &str, reg: &str| {
+        caustic(
+            &[
+                "assign", "--source", "a.npy", "--target", "b20.npy", "--method", method, "--reg",
+                reg, "--json",
+            ],
+            &d,
+        )
+    };
+    let slow = bij("sinkhorn", "1e-6");
+    assert!(slow.status.success(), "{}", stderr(&slow));
+    assert!(
+        stderr(&slow).contains("not converged in 10000 iterations (marginal error"),
+        "{}",
+        stderr(&slow)
+    );
+    assert!(json(&slow)["marginal_error"].as_f64().unwrap() > 1e-9);
+    let emd = json(&bij("emd", "1e-2"));
+    assert_eq!(emd["marginal_error"].as_f64(), Some(0.0));
+    assert!(json(&bij("lap", "1e-2")).get("marginal_error").is_none());
 }
 
 #[test]
