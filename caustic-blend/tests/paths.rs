@@ -157,6 +157,8 @@ fn w_zero_is_linear_and_w_one_is_the_spline() {
         assert_eq!(p.at(t, 1.0), p.spline(t));
         let (l, s, m) = (p.at(t, 0.0), p.spline(t), p.at(t, 0.25));
         assert!((m[1] - (0.75 * l[1] + 0.25 * s[1])).abs() < 1e-15);
+        // the linear path's length is the chord's share, exactly (no quadrature)
+        assert_eq!(p.length(t, 0.0), t * 2.0);
     }
 }
 
