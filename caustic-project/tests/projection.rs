@@ -117,6 +117,7 @@ fn parallel_behind_and_at_origin_photons_are_reported() {
 fn missed_back_projections_are_reported() {
     let plane = SupportingPlane::from_frame([0.0; 3], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]).unwrap();
     let cp = CentralProjection::new(plane, [0.0, 0.0, 2.0]).unwrap();
+    assert_eq!(cp.origin(), [0.0, 0.0, 2.0]);
     let disk = Disk::new([0.0; 3], [0.0, 0.0, 1.0], 1.0).unwrap();
     let a = [[0.5, 0.0], [2.0, 0.0], [0.0, -0.99], [0.8, 0.8]];
     let b = cp.back_project(&disk, &a).unwrap();
@@ -125,6 +126,7 @@ fn missed_back_projections_are_reported() {
     assert!(b.hits[2].is_ok());
     assert_eq!(b.hits[3], Err(Reject::Missed));
     assert_eq!((b.counts.accepted, b.counts.missed), (2, 2));
+    assert_eq!((b.counts.rejected(), b.counts.total()), (2, 4));
     assert_eq!(b.accepted().map(|(i, _)| i).collect::<Vec<_>>(), [0, 2]);
     // t_min past the disk: everything misses
     let far = cp.t_min(10.0).back_project(&disk, &a).unwrap();
