@@ -494,6 +494,32 @@ mod tests {
         c
     }
 
+    /// The guide table is what its doc says, entry for entry (the guided search corrects a
+    /// wrong guide by its bracket check, so mutations of the table survived the search tests:
+    /// they cost only time).
+    #[test]
+    fn guide_entries_are_the_bins_of_their_cell_starts() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for case in 0..100 {
+            let n = 1 + case % 37;
+            let values: Vec<f64> = (0..n)
+                .map(|k| if k % 5 == 3 { 0.0 } else { rng.random::<f64>() })
+                .collect();
+            if values.iter().all(|&v| v == 0.0) {
+                continue;
+            }
+            let cdf = cdf_of(&values);
+            let g = 1 + case % 23;
+            let mut out = vec![u32::MAX; g + 1];
+            guide_table(&cdf, g, &mut out);
+            for k in 0..g {
+                let want = find_bin(&cdf, k as f64 * (1.0 / g as f64));
+                assert_eq!(out[k] as usize, want, "case {case}, entry {k} of {g}");
+            }
+            assert_eq!(out[g] as usize, n - 1, "case {case}");
+        }
+    }
+
     #[test]
     fn guided_search_equals_binary_search() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
