@@ -512,9 +512,9 @@ mod tests {
             let g = 1 + case % 23;
             let mut out = vec![u32::MAX; g + 1];
             guide_table(&cdf, g, &mut out);
-            for k in 0..g {
+            for (k, &entry) in out[..g].iter().enumerate() {
                 let want = find_bin(&cdf, k as f64 * (1.0 / g as f64));
-                assert_eq!(out[k] as usize, want, "case {case}, entry {k} of {g}");
+                assert_eq!(entry as usize, want, "case {case}, entry {k} of {g}");
             }
             assert_eq!(out[g] as usize, n - 1, "case {case}");
         }
